@@ -1,0 +1,1 @@
+"""Subcommands of the ``telecrane`` command line (see :mod:`telecrane.cli`)."""

@@ -1,0 +1,14 @@
+"""``telecrane sweep``: placeholder until its issue lands (owned by the sweep work)."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("sweep", help="(not yet available)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    raise NotImplementedError("telecrane sweep is not implemented yet")
