@@ -1,4 +1,7 @@
-"""``telecrane reproduce``: placeholder until its issue lands (owned by the reproduce work)."""
+"""``telecrane reproduce``: the paper's Section 4 (figures, Tables 3-4, report).
+
+See :mod:`telecrane.reproduce` for what is run and written.
+"""
 
 from __future__ import annotations
 
@@ -6,9 +9,63 @@ import argparse
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser("reproduce", help="(not yet available)")
+    """Add the ``reproduce`` subcommand."""
+    p = subparsers.add_parser(
+        "reproduce",
+        help="reproduce the paper's Section 4: figures, Tables 3-4 and a report",
+        description=(
+            "Run every case of the paper's Section 4 (NFOC at alpha = 1, 0.95, 0.9, SMC, PID "
+            "as printed and stabilised; nominal, wind, wind + faults; the sensitivity study; "
+            "the literal readings) in parallel, and write figures (PNG + SVG), Tables 3-4 "
+            "beside the paper's values (CSV + Markdown), report.md and a self-contained "
+            "report.html, and every run's time series and resolved scenario."
+        ),
+    )
+    p.add_argument("--out", default="results", help="output folder (default: results)")
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="coarser controller period (4 ms) for a first look in well under a minute",
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="replace an existing output folder of an earlier reproduction completely",
+    )
+    p.add_argument(
+        "--workers", type=int, default=None, help="parallel processes (default: all cores)"
+    )
+    p.add_argument("--ts", type=float, default=None, help="controller period Ts [s] of every run")
+    p.add_argument(
+        "--engine",
+        choices=("compiled", "numpy"),
+        default="compiled",
+        help="simulation engine (numpy is the slow reference)",
+    )
+    p.add_argument(
+        "--docs-figures",
+        default=None,
+        metavar="DIR",
+        help="also write DIR/luff_orders.png (the Fig. 3 equivalent, for the README)",
+    )
+    p.add_argument(
+        "--no-progress", action="store_true", help="no progress bars or summary table"
+    )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    raise NotImplementedError("telecrane reproduce is not implemented yet")
+    """Run the reproduction; exit status 0 when every run produced a result, 1 otherwise."""
+    from telecrane.reproduce import reproduce
+
+    summary = reproduce(
+        out=args.out,
+        quick=args.quick,
+        force=args.force,
+        workers=args.workers,
+        progress=not args.no_progress,
+        engine=args.engine,
+        docs_figures=args.docs_figures,
+        Ts=args.ts,
+    )
+    return 0 if summary.n_failed == 0 else 1

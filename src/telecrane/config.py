@@ -1,0 +1,492 @@
+"""Scenario files: TOML <-> :class:`telecrane.scenario.Scenario`, with strict validation.
+
+A scenario file describes one simulation run. Two layouts are accepted:
+
+*Preset file* (what a person writes). A ``[preset]`` table names the arguments of
+:func:`telecrane.scenario.paper_scenario` (the Section 4.1 scenario of the paper); every other
+key overrides one field of the resolved scenario, in the layout of ``Scenario.to_dict()``::
+
+    # my_run.toml
+    description = "NFOC at alpha = 0.9 with a heavier payload"
+    t_end = 30.0
+
+    [preset]
+    controller = "nfoc"          # nfoc | foc | smc | pid | pid-stabilised
+    alpha = 0.9                  # 0 < alpha <= 1
+    disturbance = "wind+faults"  # none | wind | wind+faults
+    uncertainty = { mp = 0.5 }   # relative parameter changes of the true plant
+
+    [controller]                 # fields of the controller's configuration
+    use_estimator = false
+
+*Resolved file* (what :func:`dump_scenario` writes). No ``[preset]``; the whole file is the
+``Scenario.to_dict()`` mapping, passed to ``Scenario.from_dict``. TOML has no null, so fields
+whose value is ``None`` are listed by dotted path in a top-level ``unset = [...]`` array.
+
+Validation (every problem is a :class:`telecrane.errors.ConfigError` naming the file and the
+dotted key):
+
+* unknown keys, at any depth, are errors listing the valid keys at that level;
+* a value whose type differs from the resolved scenario's (a string where a number belongs, a
+  table where a list belongs, ...) is an error stating both types;
+* preset choices (controller, alpha, disturbance) are checked here with the valid choices in
+  the message; ranges of every other field are checked by the dataclasses' ``__post_init__``
+  (always on), whose messages are passed on prefixed with the file name.
+
+Files shipped with the package live in :mod:`telecrane.scenarios`; ``load_scenario("paper")``
+loads ``scenarios/paper.toml``. :func:`shipped_scenarios` lists them.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections.abc import Mapping
+from importlib import resources
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from telecrane.errors import ConfigError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from telecrane.scenario import Scenario
+
+__all__ = [
+    "DISTURBANCES",
+    "PRESET_KEYS",
+    "dump_scenario",
+    "dumps_toml",
+    "load_scenario",
+    "merge_overrides",
+    "scenario_from_mapping",
+    "shipped_scenarios",
+]
+
+#: Keys of the ``[preset]`` table (the arguments of ``paper_scenario``).
+PRESET_KEYS: tuple[str, ...] = ("controller", "alpha", "disturbance", "uncertainty")
+#: Valid values of ``preset.disturbance``.
+DISTURBANCES: tuple[str, ...] = ("none", "wind", "wind+faults")
+#: Top-level keys that belong to the file, not to the Scenario.
+FILE_KEYS: tuple[str, ...] = ("format", "description", "preset", "unset")
+#: The file-format version written by :func:`dump_scenario`.
+FORMAT_VERSION = 1
+
+
+# --------------------------------------------------------------------------------------------
+# Loading
+# --------------------------------------------------------------------------------------------
+def shipped_scenarios() -> list[str]:
+    """Return the names of the scenario files shipped in :mod:`telecrane.scenarios`."""
+    root = resources.files("telecrane.scenarios")
+    return sorted(p.name[: -len(".toml")] for p in root.iterdir() if p.name.endswith(".toml"))
+
+
+def _resolve_path(path_or_name: str | Path) -> tuple[str, str]:
+    """Return ``(label, text)`` of a scenario file given as a path or a shipped name."""
+    p = Path(path_or_name)
+    name = str(path_or_name)
+    names = shipped_scenarios()
+    is_path = isinstance(path_or_name, Path) or p.suffix == ".toml" or len(p.parts) > 1
+    if is_path or (name not in names and p.is_file()):
+        if not p.is_file():
+            raise ConfigError(
+                f"scenario file {str(p)!r} does not exist; give the path of a .toml file or the "
+                f"name of a shipped scenario: {names}"
+            )
+        return str(p), p.read_text(encoding="utf-8")
+    if name not in names:
+        raise ConfigError(
+            f"unknown scenario {name!r}: expected a path to a .toml file or one of the shipped "
+            f"scenarios {names}"
+        )
+    res = resources.files("telecrane.scenarios").joinpath(f"{name}.toml")
+    return f"{name} (shipped: scenarios/{name}.toml)", res.read_text(encoding="utf-8")
+
+
+def load_scenario(path_or_name: str | Path) -> Scenario:
+    """Load a scenario from a TOML file or by the name of a shipped scenario.
+
+    Parameters
+    ----------
+    path_or_name : str or pathlib.Path
+        A path to a ``.toml`` file, or the name of a file in :mod:`telecrane.scenarios`
+        (e.g. ``"paper"``; see :func:`shipped_scenarios`).
+
+    Returns
+    -------
+    telecrane.scenario.Scenario
+        The fully resolved, validated scenario.
+
+    Raises
+    ------
+    telecrane.errors.ConfigError
+        If the file is missing, is not valid TOML, or holds an unknown key, a value of the wrong
+        type or out of range; the message names the file and the dotted key.
+    """
+    label, text = _resolve_path(path_or_name)
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{label}: not valid TOML: {exc}") from None
+    return scenario_from_mapping(doc, source=label)
+
+
+def scenario_from_mapping(doc: Mapping[str, Any], source: str = "<mapping>") -> Scenario:
+    """Build a :class:`~telecrane.scenario.Scenario` from a parsed scenario file.
+
+    ``doc`` has the layout described in the module docstring (preset or resolved). ``source``
+    labels error messages (usually the file name).
+    """
+    from telecrane.scenario import Scenario, paper_scenario
+
+    if not isinstance(doc, Mapping):
+        raise ConfigError(f"{source}: expected a table at the top level, got {type(doc).__name__}")
+    doc = dict(doc)
+    fmt = doc.pop("format", FORMAT_VERSION)
+    if fmt != FORMAT_VERSION or isinstance(fmt, bool):
+        raise ConfigError(
+            f"{source}: key 'format' must be {FORMAT_VERSION} (the only scenario-file format), "
+            f"got {fmt!r}"
+        )
+    desc = doc.pop("description", "")
+    if not isinstance(desc, str):
+        raise ConfigError(f"{source}: key 'description' must be a string, got {_tname(desc)}")
+    unset = doc.pop("unset", [])
+    if not isinstance(unset, list) or not all(isinstance(u, str) for u in unset):
+        raise ConfigError(
+            f"{source}: key 'unset' must be a list of dotted key names (strings), got {unset!r}"
+        )
+    preset = doc.pop("preset", None)
+
+    if preset is not None:
+        kwargs = _validate_preset(preset, source)
+        try:
+            base = paper_scenario(**kwargs).to_dict()
+        except ConfigError as exc:
+            raise ConfigError(f"{source}: [preset]: {exc}") from None
+        merged = _merge_strict(base, doc, source, path="")
+    else:
+        merged = doc
+    for dotted in unset:
+        _apply_unset(merged, dotted, source)
+    try:
+        return Scenario.from_dict(merged)
+    except ConfigError as exc:
+        raise ConfigError(f"{source}: {exc}") from None
+    except (ValueError, TypeError, KeyError) as exc:
+        # Validation errors of the parameter dataclasses (ModelError, plain ValueError) are
+        # passed on with the file name; they name the field themselves.
+        raise ConfigError(f"{source}: {type(exc).__name__}: {exc}") from None
+
+
+def _validate_preset(preset: Any, source: str) -> dict[str, Any]:
+    if not isinstance(preset, Mapping):
+        raise ConfigError(f"{source}: 'preset' must be a table, got {_tname(preset)}")
+    unknown = sorted(set(preset) - set(PRESET_KEYS))
+    if unknown:
+        raise ConfigError(
+            f"{source}: unknown key(s) {unknown} in [preset]; valid keys are {list(PRESET_KEYS)}"
+        )
+    out: dict[str, Any] = {}
+    if "controller" in preset:
+        c = preset["controller"]
+        valid = _controller_names()
+        if not isinstance(c, str) or (valid and c not in valid):
+            raise ConfigError(
+                f"{source}: key 'preset.controller' must be one of {valid}, got {c!r}"
+            )
+        out["controller"] = c
+    if "alpha" in preset:
+        a = preset["alpha"]
+        if isinstance(a, bool) or not isinstance(a, int | float) or not (0.0 < a <= 1.0):
+            raise ConfigError(
+                f"{source}: key 'preset.alpha' must be a number with 0 < alpha <= 1 (the "
+                f"fractional order; the paper uses 1, 0.95 and 0.9), got {a!r}"
+            )
+        out["alpha"] = float(a)
+    if "disturbance" in preset:
+        d = preset["disturbance"]
+        if d not in DISTURBANCES:
+            raise ConfigError(
+                f"{source}: key 'preset.disturbance' must be one of {list(DISTURBANCES)}, "
+                f"got {d!r}"
+            )
+        out["disturbance"] = d
+    if "uncertainty" in preset:
+        u = preset["uncertainty"]
+        if not isinstance(u, Mapping):
+            raise ConfigError(
+                f"{source}: key 'preset.uncertainty' must be a table of relative parameter "
+                f"changes, e.g. {{ mp = 1.0, bp = -0.2 }}, got {_tname(u)}"
+            )
+        valid = _crane_param_names()
+        for k, v in u.items():
+            if valid and k not in valid:
+                raise ConfigError(
+                    f"{source}: unknown parameter {k!r} in 'preset.uncertainty'; valid "
+                    f"parameters are {valid}"
+                )
+            if isinstance(v, bool) or not isinstance(v, int | float) or not v > -1.0:
+                raise ConfigError(
+                    f"{source}: key 'preset.uncertainty.{k}' must be a relative change > -1 "
+                    f"(e.g. 0.2 for +20 %), got {v!r}"
+                )
+        out["uncertainty"] = {k: float(v) for k, v in u.items()}
+    return out
+
+
+def _controller_names() -> list[str]:
+    try:
+        from telecrane.controllers import CONTROLLERS
+    except ImportError:  # pragma: no cover - controllers are part of the package
+        return ["nfoc", "foc", "smc", "pid", "pid-stabilised"]
+    return list(CONTROLLERS)
+
+
+def _crane_param_names() -> list[str]:
+    try:
+        import dataclasses
+
+        from telecrane.crane import CraneParams
+    except ImportError:  # pragma: no cover
+        return []
+    return [f.name for f in dataclasses.fields(CraneParams)]
+
+
+def _tname(v: Any) -> str:
+    if isinstance(v, bool):
+        return "boolean"
+    if isinstance(v, int):
+        return "integer"
+    if isinstance(v, float):
+        return "float"
+    if isinstance(v, str):
+        return "string"
+    if isinstance(v, list | tuple):
+        return "array"
+    if isinstance(v, Mapping):
+        return "table"
+    if v is None:
+        return "none"
+    return type(v).__name__
+
+
+def _compatible(base: Any, new: Any) -> bool:
+    """Whether ``new`` may replace ``base`` (same TOML type; an integer may replace a float)."""
+    if base is None:
+        return True
+    if isinstance(base, bool):
+        return isinstance(new, bool)
+    if isinstance(base, int):
+        return isinstance(new, int) and not isinstance(new, bool)
+    if isinstance(base, float):
+        return isinstance(new, int | float) and not isinstance(new, bool)
+    if isinstance(base, str):
+        return isinstance(new, str)
+    if isinstance(base, list | tuple):
+        if not isinstance(new, list | tuple):
+            return False
+        flat_b, flat_n = _flatten(base), _flatten(new)
+        if flat_b and all(isinstance(b, int | float) and not isinstance(b, bool) for b in flat_b):
+            return all(isinstance(x, int | float) and not isinstance(x, bool) for x in flat_n)
+        return True
+    if isinstance(base, Mapping):
+        return isinstance(new, Mapping)
+    return True
+
+
+def _flatten(v: Any) -> list:
+    if isinstance(v, list | tuple):
+        out = []
+        for x in v:
+            out.extend(_flatten(x))
+        return out
+    return [v]
+
+
+def _merge_strict(base: dict, new: Mapping, source: str, path: str) -> dict:
+    """Return ``base`` updated by ``new``; unknown keys and type changes are errors."""
+    out = dict(base)
+    for key, val in new.items():
+        dotted = f"{path}{key}"
+        if key not in base:
+            raise ConfigError(
+                f"{source}: unknown key {dotted!r}; valid keys"
+                f"{' in [' + path[:-1] + ']' if path else ' at the top level'} are "
+                f"{sorted(base) + ([] if path else [k for k in FILE_KEYS])}"
+            )
+        old = base[key]
+        if not _compatible(old, val):
+            raise ConfigError(
+                f"{source}: key {dotted!r} must be of type {_tname(old)} (like the default "
+                f"{_short(old)}), got {_tname(val)} {_short(val)}"
+            )
+        if isinstance(old, Mapping) and isinstance(val, Mapping):
+            out[key] = _merge_strict(dict(old), val, source, path=f"{dotted}.")
+        elif isinstance(old, float) and isinstance(val, int):
+            out[key] = float(val)
+        else:
+            out[key] = val
+    return out
+
+
+def merge_overrides(
+    base: Mapping[str, Any], overrides: Mapping[str, Any], source: str = "overrides"
+) -> dict:
+    """Return a copy of ``base`` (a ``Scenario.to_dict()``) with dotted-key overrides applied.
+
+    ``overrides`` maps dotted paths to values, e.g. ``{"controller.use_model": False,
+    "Ts": 2e-3}``. The same strict rules as for files apply: an unknown key is an error listing
+    the valid keys, a value of another type is an error stating both types.
+    """
+    nested: dict[str, Any] = {}
+    for dotted, val in overrides.items():
+        cur = nested
+        parts = dotted.split(".")
+        for p in parts[:-1]:
+            cur = cur.setdefault(p, {})
+            if not isinstance(cur, dict):
+                raise ConfigError(f"{source}: override {dotted!r} conflicts with another override")
+        cur[parts[-1]] = val
+    return _merge_strict(dict(base), nested, source, path="")
+
+
+def _short(v: Any) -> str:
+    r = repr(v)
+    return r if len(r) <= 60 else r[:57] + "..."
+
+
+def _apply_unset(d: dict, dotted: str, source: str) -> None:
+    parts = dotted.split(".")
+    cur: Any = d
+    for i, p in enumerate(parts[:-1]):
+        nxt = cur.get(p) if isinstance(cur, dict) else None
+        if not isinstance(nxt, dict):
+            raise ConfigError(
+                f"{source}: 'unset' entry {dotted!r}: {'.'.join(parts[: i + 1])!r} is not a table"
+            )
+        cur = nxt
+    cur[parts[-1]] = None
+
+
+# --------------------------------------------------------------------------------------------
+# Writing
+# --------------------------------------------------------------------------------------------
+def dump_scenario(scn: Scenario, path: str | Path, description: str = "") -> Path:
+    """Write the fully resolved scenario to a TOML file that :func:`load_scenario` reads back.
+
+    The file is the ``Scenario.to_dict()`` mapping (resolved layout, no preset); ``None`` values
+    are listed in ``unset``. Loading it gives a scenario equal to ``scn``.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+    """
+    d = scn.to_dict()
+    unset: list[str] = []
+    clean = _strip_none(d, "", unset)
+    doc: dict[str, Any] = {"format": FORMAT_VERSION}
+    if description:
+        doc["description"] = description
+    if unset:
+        doc["unset"] = unset
+    doc.update(clean)
+    p = Path(path)
+    header = (
+        "# telecrane scenario (resolved; written by telecrane.config.dump_scenario)\n"
+        "# Load it with telecrane.config.load_scenario(path) or `telecrane simulate FILE`.\n"
+    )
+    p.write_text(header + dumps_toml(doc), encoding="utf-8")
+    return p
+
+
+def _strip_none(d: Mapping, path: str, unset: list[str]) -> dict:
+    out = {}
+    for k, v in d.items():
+        if v is None:
+            unset.append(f"{path}{k}")
+        elif isinstance(v, Mapping):
+            out[k] = _strip_none(v, f"{path}{k}.", unset)
+        else:
+            out[k] = v
+    return out
+
+
+def dumps_toml(doc: Mapping[str, Any]) -> str:
+    """Serialise a mapping of plain values (str, bool, int, float, lists, tables) to TOML.
+
+    A small writer for the subset scenario files use, so that writing TOML needs no extra
+    dependency (``tomllib`` reads it; ``tomli_w`` is not required). Scalars and arrays of a
+    table come first, sub-tables follow as ``[a.b]`` sections; floats are written with
+    ``repr`` (shortest round-trip form), so a file read back gives bit-identical numbers.
+    """
+    lines: list[str] = []
+    _emit_table(doc, [], lines)
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def _emit_table(d: Mapping, prefix: list[str], lines: list[str]) -> None:
+    scalars = [(k, v) for k, v in d.items() if not isinstance(v, Mapping)]
+    tables = [(k, v) for k, v in d.items() if isinstance(v, Mapping)]
+    if prefix and (scalars or not tables):
+        lines.append("")
+        lines.append("[" + ".".join(_key(p) for p in prefix) + "]")
+    for k, v in scalars:
+        where = ".".join([*prefix, k])
+        lines.append(f"{_key(k)} = {_value(v, where)}")
+    for k, v in tables:
+        _emit_table(v, [*prefix, k], lines)
+
+
+def _key(k: str) -> str:
+    if not isinstance(k, str):
+        raise ConfigError(f"TOML keys must be strings, got {k!r}")
+    if k and all(c.isalnum() or c in "-_" for c in k) and k.isascii():
+        return k
+    return _string(k)
+
+
+def _string(s: str) -> str:
+    esc = (
+        s.replace("\\", "\\\\")
+        .replace('"', '\\"')
+        .replace("\n", "\\n")
+        .replace("\t", "\\t")
+        .replace("\r", "\\r")
+    )
+    return f'"{esc}"'
+
+
+def _value(v: Any, where: str) -> str:
+    import numpy as np
+
+    if isinstance(v, np.ndarray):
+        v = v.tolist()
+    elif isinstance(v, np.generic):
+        v = v.item()
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, str):
+        return _string(v)
+    if isinstance(v, list | tuple):
+        if any(isinstance(x, Mapping) for x in v):
+            return "[" + ", ".join(_inline_table(x, where) for x in v) + "]"
+        return "[" + ", ".join(_value(x, where) for x in v) + "]"
+    if v is None:
+        raise ConfigError(f"cannot write None at {where!r} to TOML; list it in 'unset'")
+    raise ConfigError(f"cannot write a {type(v).__name__} at {where!r} to TOML")
+
+
+def _inline_table(d: Any, where: str) -> str:
+    if not isinstance(d, Mapping):
+        return _value(d, where)
+    return "{ " + ", ".join(f"{_key(k)} = {_value(x, where)}" for k, x in d.items()) + " }"

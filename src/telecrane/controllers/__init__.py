@@ -1,0 +1,87 @@
+"""Controllers of the telescopic crane (Tuan & Duong 2022, Sections 3-4; ``docs/controllers.md``).
+
+=================  ===================================================================
+name               controller
+=================  ===================================================================
+``nfoc``           :class:`NFOC`: neural fractional-order robust adaptive control (43)-(48)
+``foc``            :class:`FOC`: robust FOC core (24) with the exact lumped term (oracle)
+``smc``            :class:`SMC`: extended sliding-mode control (60)-(61), working sign
+``pid``            :class:`PID`: PID (59) as printed (linearly unstable)
+``pid-stabilised`` :class:`StabilisedPID`: ours, LQR-tuned PD + small integral of ea
+=================  ===================================================================
+
+Every controller: ``init(model, ref, x0, Ts, n_steps) -> state``,
+``step(state, k, t, x) -> (state, u, info)`` (NumPy reference, pure),
+``compile(model, ref, x0, Ts, n_steps) -> CompiledController`` (numba),
+``continuous_form(model, ref, x0) -> ContinuousForm`` (integer order). ``info`` has the layout
+:data:`INFO_FIELDS`. Switching functions and the chattering measure are in
+:mod:`telecrane.controllers.switching`; actuator limits in :mod:`telecrane.controllers.limits`.
+"""
+
+from __future__ import annotations
+
+from telecrane.controllers.base import (
+    INFO_FIELDS,
+    CompiledController,
+    ContinuousForm,
+    Controller,
+    config_to_dict,
+)
+from telecrane.controllers.foc import FOC, FOCConfig
+from telecrane.controllers.limits import ActuatorLimits, LimitedController, with_limits
+from telecrane.controllers.nfoc import NFOC, NFOCConfig, rbf
+from telecrane.controllers.pid import (
+    PID,
+    PIDConfig,
+    StabilisedPID,
+    StabilisedPIDConfig,
+    reduced_linearization,
+)
+from telecrane.controllers.registry import (
+    CONTROLLERS,
+    config_from_dict,
+    controller_from_config,
+    make_config,
+    make_controller,
+)
+from telecrane.controllers.smc import SMC, SMCConfig
+from telecrane.controllers.switching import (
+    SWITCHING,
+    chattering_index,
+    highpass_power,
+    switch,
+    total_variation_rate,
+)
+
+__all__ = [
+    "CONTROLLERS",
+    "FOC",
+    "INFO_FIELDS",
+    "NFOC",
+    "PID",
+    "SMC",
+    "SWITCHING",
+    "ActuatorLimits",
+    "CompiledController",
+    "ContinuousForm",
+    "Controller",
+    "FOCConfig",
+    "LimitedController",
+    "NFOCConfig",
+    "PIDConfig",
+    "SMCConfig",
+    "StabilisedPID",
+    "StabilisedPIDConfig",
+    "chattering_index",
+    "config_from_dict",
+    "config_to_dict",
+    "controller_from_config",
+    "highpass_power",
+    "make_config",
+    "make_controller",
+    "rbf",
+    "reduced_linearization",
+    "switch",
+    "total_variation_rate",
+    "with_limits",
+]

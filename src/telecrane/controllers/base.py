@@ -1,0 +1,302 @@
+"""Shared interface and validation helpers of the controllers.
+
+Every controller of :mod:`telecrane.controllers` follows one contract (``docs/architecture.md``):
+
+``state = ctrl.init(model, ref, x0, Ts, n_steps)``
+    Build the controller's explicit state for a run with ``n_steps`` control samples of period
+    ``Ts`` (s) towards the target ``ref`` (5,), starting from ``x0`` (10,), using the *nominal*
+    :class:`telecrane.crane.CraneModel` ``model``.
+``state, u, info = ctrl.step(state, k, t, x)``
+    The readable NumPy reference path. Pure: the input state is never modified. ``k`` is the
+    sample index (``t = k Ts``) and must follow the previous one (the fractional histories take
+    one sample per call); ``u = [Mh, Fl, Fe]`` (N m, N, N); ``info`` has the layout
+    :data:`INFO_FIELDS`.
+``cc = ctrl.compile(model, ref, x0, Ts, n_steps)``
+    A :class:`CompiledController`: ``cc.step_fn(cc.params, cc.state, k, t, x, u_out, info_out)``
+    is an ``@numba.njit`` function that writes ``u_out`` (3,) and ``info_out`` (6,) and mutates
+    ``cc.state`` in place (copy it with ``cc.state.copy()`` to restart a run from a sample).
+``form = ctrl.continuous_form(model, ref, x0)``
+    For the simulator's continuous mode (integer order only): ``u = form.u_fn(t, x, z)``,
+    ``dz = form.dz_fn(t, x, z)``, the controller's internal states ``z`` integrated with the plant.
+
+The sign function used everywhere is :func:`numpy.sign` (``sgn 0 = 0``) unless a smooth
+switching function is selected (:mod:`telecrane.controllers.switching`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from telecrane.errors import ConfigError
+
+#: Layout of the ``info`` vector every controller writes beside ``u``: the sliding variable
+#: ``e`` of the actuated channels (eq. (25); the SMC's ``s`` of eq. (61); for the PIDs the
+#: actuated position errors ``ea``) and the estimator output ``Lhat`` (eq. (46); zero for
+#: controllers without an estimator).
+INFO_FIELDS: tuple[str, ...] = ("e_phi", "e_psi", "e_q", "Lhat_phi", "Lhat_psi", "Lhat_q")
+
+
+class CompiledController(NamedTuple):
+    """A controller ready for a fused numba loop.
+
+    Attributes
+    ----------
+    step_fn
+        ``@numba.njit`` function ``step_fn(params, state, k, t, x, u_out, info_out) -> None``.
+    params
+        Read-only, numba-compatible parameters (NamedTuple of float64/int64 arrays and floats).
+    state
+        Mutable, numba-compatible state (NamedTuple of arrays); mutated in place by ``step_fn``.
+    """
+
+    step_fn: Any
+    params: Any
+    state: Any
+
+    def copy(self) -> CompiledController:
+        """Return a controller whose state is an independent copy (params are shared)."""
+        return CompiledController(self.step_fn, self.params, _copy_tuple(self.state))
+
+
+class ContinuousForm(NamedTuple):
+    """The controller as a continuous-time system for the simulator's continuous mode.
+
+    Attributes
+    ----------
+    z0
+        Initial internal state (1-D float64, possibly empty).
+    u_fn
+        ``u_fn(t, x, z) -> u`` (3,): the control law evaluated at a plant state.
+    dz_fn
+        ``dz_fn(t, x, z) -> dz`` (same shape as ``z0``): the internal states' derivative.
+    """
+
+    z0: np.ndarray
+    u_fn: Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+    dz_fn: Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+
+
+def _copy_tuple(obj: Any) -> Any:
+    """Deep-copy a (nested) NamedTuple of arrays; other leaves are shared."""
+    if isinstance(obj, np.ndarray):
+        return obj.copy()
+    if isinstance(obj, tuple) and hasattr(obj, "_fields"):
+        return type(obj)(*(_copy_tuple(v) for v in obj))
+    if isinstance(obj, tuple):
+        return tuple(_copy_tuple(v) for v in obj)
+    return obj
+
+
+class StateMixin:
+    """``.copy()`` for NamedTuple states: arrays (also nested) are copied, contexts shared."""
+
+    def copy(self):  # type: ignore[no-untyped-def]
+        return _copy_tuple(self)
+
+
+# ---------------------------------------------------------------------------------------------
+# validation helpers (used by the config dataclasses' __post_init__)
+# ---------------------------------------------------------------------------------------------
+
+
+def as_vector(
+    cls: str, name: str, value: Any, n: int, *, positive: bool = False, nonnegative: bool = False
+) -> tuple[float, ...]:
+    """Return ``value`` as a tuple of ``n`` finite floats or raise :class:`ConfigError`.
+
+    A scalar is not broadcast: gains are per channel and a wrong count is an error.
+    A diagonal matrix of shape (n, n) is accepted and its diagonal taken (Table 2 writes
+    ``diag(...)``); an off-diagonal entry is an error.
+    """
+    arr = np.asarray(value, dtype=float) if not isinstance(value, str) else None
+    if arr is not None and arr.shape == (n, n):
+        off = arr - np.diag(np.diag(arr))
+        if np.any(off != 0.0):
+            raise ConfigError(
+                f"{cls}.{name}: expected a diagonal {n}x{n} matrix or {n} values, got a matrix "
+                f"with off-diagonal entries {arr.tolist()}; pass the {n} diagonal gains."
+            )
+        arr = np.diag(arr).copy()
+    if arr is None or arr.shape != (n,):
+        shape = None if arr is None else arr.shape
+        raise ConfigError(
+            f"{cls}.{name}: expected {n} values (one per channel), got {value!r} "
+            f"(shape {shape}); pass a sequence of {n} floats."
+        )
+    if not np.all(np.isfinite(arr)):
+        raise ConfigError(f"{cls}.{name}: expected finite values, got {arr.tolist()}.")
+    if positive and not np.all(arr > 0):
+        raise ConfigError(
+            f"{cls}.{name}: expected positive values, got {arr.tolist()}; every gain of "
+            f"{name} must be > 0."
+        )
+    if nonnegative and not np.all(arr >= 0):
+        raise ConfigError(f"{cls}.{name}: expected non-negative values, got {arr.tolist()}.")
+    return tuple(float(v) for v in arr)
+
+
+def as_matrix(
+    cls: str, name: str, value: Any, shape: tuple[int, int], *, nonnegative: bool = False
+) -> tuple[tuple[float, ...], ...]:
+    """Return ``value`` as a nested tuple of the given shape or raise :class:`ConfigError`."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or arr.shape != shape:
+        got = None if arr is None else arr.shape
+        raise ConfigError(
+            f"{cls}.{name}: expected a {shape[0]}x{shape[1]} matrix, got {value!r} "
+            f"(shape {got}); pass a nested sequence of {shape[0]} rows of {shape[1]} floats."
+        )
+    if not np.all(np.isfinite(arr)):
+        raise ConfigError(f"{cls}.{name}: expected finite values, got {arr.tolist()}.")
+    if nonnegative and not np.all(arr >= 0):
+        raise ConfigError(f"{cls}.{name}: expected non-negative entries, got {arr.tolist()}.")
+    return tuple(tuple(float(v) for v in row) for row in arr)
+
+
+def check_alpha(cls: str, alpha: Any) -> float:
+    """Validate the fractional order ``0 < alpha <= 1``."""
+    try:
+        a = float(alpha)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{cls}.alpha: expected a float in (0, 1], got {alpha!r}.") from None
+    if not (math.isfinite(a) and 0.0 < a <= 1.0):
+        raise ConfigError(
+            f"{cls}.alpha: expected 0 < alpha <= 1 (the fractional order of eq. (25)), got "
+            f"{alpha!r}; the paper uses 0.9, 0.95 and 1."
+        )
+    return a
+
+
+def check_choice(cls: str, name: str, value: Any, choices: tuple[str, ...]) -> str:
+    """Validate a string option against its valid values."""
+    if not isinstance(value, str) or value not in choices:
+        raise ConfigError(f"{cls}.{name}: expected one of {list(choices)}, got {value!r}.")
+    return value
+
+
+def check_bool(cls: str, name: str, value: Any) -> bool:
+    """Validate a boolean flag (``numpy.bool_`` accepted)."""
+    if not isinstance(value, bool | np.bool_):
+        raise ConfigError(f"{cls}.{name}: expected True or False, got {value!r}.")
+    return bool(value)
+
+
+def check_positive_float(cls: str, name: str, value: Any) -> float:
+    """Validate a finite float > 0."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{cls}.{name}: expected a positive float, got {value!r}.") from None
+    if not (math.isfinite(v) and v > 0):
+        raise ConfigError(f"{cls}.{name}: expected a finite value > 0, got {value!r}.")
+    return v
+
+
+def set_field(obj: Any, name: str, value: Any) -> None:
+    """Assign a normalised value to a frozen dataclass field (inside ``__post_init__``)."""
+    object.__setattr__(obj, name, value)
+
+
+def validate_run(ref: Any, x0: Any, Ts: Any = None, n_steps: Any = None) -> tuple:
+    """Validate the arguments of ``init`` / ``compile`` and return them as arrays/numbers."""
+    ref_a = np.asarray(ref, dtype=float)
+    if ref_a.shape != (5,) or not np.all(np.isfinite(ref_a)):
+        raise ConfigError(
+            f"ref: expected 5 finite target values [phi, psi, q, s, theta] (rad, rad, m, m, "
+            f"rad), got {ref!r}; use telecrane.crane.scenario.target(params)."
+        )
+    x0_a = np.asarray(x0, dtype=float)
+    if x0_a.shape != (10,) or not np.all(np.isfinite(x0_a)):
+        raise ConfigError(
+            f"x0: expected 10 finite state values [q (5), dq (5)], got shape {x0_a.shape}; "
+            f"use telecrane.crane.scenario.initial_state(params)."
+        )
+    out: list[Any] = [ref_a, x0_a]
+    if Ts is not None:
+        try:
+            ts = float(Ts)
+        except (TypeError, ValueError):
+            ts = float("nan")
+        if not (math.isfinite(ts) and ts > 0):
+            raise ConfigError(f"Ts: expected a controller period > 0 s, got {Ts!r} (e.g. 1e-3).")
+        out.append(ts)
+    if n_steps is not None:
+        if isinstance(n_steps, bool) or not isinstance(n_steps, int | np.integer) or n_steps < 1:
+            raise ConfigError(
+                f"n_steps: expected a positive integer (number of control samples of the run), "
+                f"got {n_steps!r}; e.g. round(t_end / Ts) + 1."
+            )
+        out.append(int(n_steps))
+    return tuple(out)
+
+
+def validate_x(x: Any) -> np.ndarray:
+    """Validate a plant state given to ``step``."""
+    xa = np.asarray(x, dtype=float)
+    if xa.shape != (10,):
+        raise ConfigError(f"x: expected a state of shape (10,), got shape {xa.shape}.")
+    return xa
+
+
+def check_k(expected: int, k: Any) -> None:
+    """The fractional histories take one sample per call: ``k`` must be the next index."""
+    if int(k) != expected:
+        raise ConfigError(
+            f"step: expected sample index k = {expected} (the next sample of this state), got "
+            f"{k!r}; call step once per sample in order, or restart from a copied state."
+        )
+
+
+def config_to_dict(cfg: Any) -> dict[str, Any]:
+    """Plain (JSON/TOML-able) dict of a controller config, with its registry ``name``."""
+    d: dict[str, Any] = {"name": cfg.name}
+    for f in dataclasses.fields(cfg):
+        v = getattr(cfg, f.name)
+        if isinstance(v, tuple):
+            v = [list(r) if isinstance(r, tuple) else r for r in v]
+        d[f.name] = v
+    return d
+
+
+def rho_times(rho: np.ndarray, eu: np.ndarray) -> np.ndarray:
+    """``rho @ eu`` with the 3x2 rho of Table 2 (spec item 15)."""
+    return rho @ eu
+
+
+class Controller:
+    """Base class: a controller is its (frozen) configuration plus the methods of the contract.
+
+    Subclasses set ``config_class`` and implement ``init``, ``step``, ``compile`` and (where it
+    exists) ``continuous_form``; see the module docstring for their signatures.
+    """
+
+    config_class: type = object
+    name: str = ""
+
+    def __init__(self, config: Any = None) -> None:
+        if config is None:
+            config = self.config_class()
+        if not isinstance(config, self.config_class):
+            raise ConfigError(
+                f"{type(self).__name__}: expected a {self.config_class.__name__}, got "
+                f"{type(config).__name__}; build it with make_controller(name, **overrides)."
+            )
+        self.config = config
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.config!r})"
+
+    def with_config(self, **changes: Any) -> Controller:
+        """A controller of the same kind with some config fields replaced."""
+        return type(self)(dataclasses.replace(self.config, **changes))
+
+    def continuous_form(self, model: Any, ref: Any, x0: Any) -> ContinuousForm:
+        raise ConfigError(f"{type(self).__name__} has no continuous form.")

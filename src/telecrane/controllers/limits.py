@@ -1,0 +1,212 @@
+"""Actuator limits: saturation and rate limits, as an optional wrapper around any controller.
+
+A real crane's drum motor and cylinders have bounded force and bounded slew rate; the paper's
+controllers ignore both. :class:`ActuatorLimits` describes them and :func:`with_limits` (or
+``limits.wrap(ctrl)``) returns a controller whose output at sample k is::
+
+    u_k = clip( clip(u_raw_k, u_{k-1} - du_max Ts, u_{k-1} + du_max Ts), u_min, u_max )
+
+(rate limit first, then saturation; at k = 0 there is no previous output, so only the
+saturation applies unless ``u_init`` is given). ``u_raw`` is the wrapped controller's output;
+the wrapped controller is not told about the limitation (no anti-windup), and its ``info``
+passes through unchanged. Both the NumPy path and the compiled path exist.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import numba
+import numpy as np
+
+from telecrane.controllers.base import CompiledController, ContinuousForm, _copy_tuple
+from telecrane.errors import ConfigError
+
+
+def _opt3(cls: str, name: str, value: Any, *, positive: bool) -> tuple[float, float, float] | None:
+    if value is None:
+        return None
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full(3, float(arr))
+    if arr.shape != (3,) or np.any(np.isnan(arr)):
+        raise ConfigError(
+            f"{cls}.{name}: expected None, a scalar or 3 values [Mh (N m), Fl (N), Fe (N)], got "
+            f"{value!r}."
+        )
+    if positive and not np.all(arr > 0):
+        raise ConfigError(f"{cls}.{name}: expected values > 0 (inf = no limit), got {arr}.")
+    return tuple(float(v) for v in arr)  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class ActuatorLimits:
+    """Saturation and rate limits of the three actuators ``[Mh, Fl, Fe]``.
+
+    Examples
+    --------
+    >>> lim = ActuatorLimits(u_max=(2e5, 1e6, 1e5), du_max=(1e6, 5e6, 1e6))
+    """
+
+    u_max: Any = None
+    """Upper bounds of [Mh, Fl, Fe] (N m, N, N); None or inf = unbounded."""
+    du_max: Any = None
+    """Rate limits |du/dt| of [Mh, Fl, Fe] (N m/s, N/s, N/s), > 0; None = no rate limit."""
+    u_min: Any = None
+    """Lower bounds (N m, N, N); None = -u_max (symmetric)."""
+    u_init: Any = None
+    """Output before the first sample, for the rate limit at k = 0; None = no limit at k = 0."""
+
+    def __post_init__(self) -> None:
+        cls = type(self).__name__
+        object.__setattr__(self, "u_max", _opt3(cls, "u_max", self.u_max, positive=True))
+        object.__setattr__(self, "du_max", _opt3(cls, "du_max", self.du_max, positive=True))
+        object.__setattr__(self, "u_min", _opt3(cls, "u_min", self.u_min, positive=False))
+        object.__setattr__(self, "u_init", _opt3(cls, "u_init", self.u_init, positive=False))
+        if self.u_init is not None and not all(math.isfinite(v) for v in self.u_init):
+            raise ConfigError(f"{cls}.u_init: expected finite values, got {self.u_init}.")
+        lo, hi = self.bounds
+        if not np.all(lo < hi):
+            raise ConfigError(f"{cls}: expected u_min < u_max, got u_min={lo}, u_max={hi}.")
+
+    @property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lower (3,), upper (3,)) saturation bounds; +-inf where unbounded."""
+        hi = np.full(3, np.inf) if self.u_max is None else np.array(self.u_max)
+        lo = -hi if self.u_min is None else np.array(self.u_min)
+        return lo, hi
+
+    def apply(self, u_raw: Any, u_prev: Any, Ts: float) -> np.ndarray:
+        """Limit one sample (NumPy reference): ``u_prev = None`` means no previous output."""
+        u = np.asarray(u_raw, dtype=float).copy()
+        if self.du_max is not None and u_prev is not None:
+            d = np.array(self.du_max) * Ts
+            u = np.clip(u, np.asarray(u_prev) - d, np.asarray(u_prev) + d)
+        lo, hi = self.bounds
+        return np.clip(u, lo, hi)
+
+    def wrap(self, controller: Any) -> LimitedController:
+        """Return ``controller`` with these limits applied to its output."""
+        return LimitedController(controller, self)
+
+
+def with_limits(controller: Any, limits: ActuatorLimits | None) -> Any:
+    """``controller`` wrapped by ``limits`` (returned unchanged when ``limits`` is None)."""
+    if limits is None:
+        return controller
+    if not isinstance(limits, ActuatorLimits):
+        raise ConfigError(f"with_limits: expected ActuatorLimits or None, got {limits!r}.")
+    return LimitedController(controller, limits)
+
+
+class LimitedState(NamedTuple):
+    """State of a limited controller (NumPy path)."""
+
+    inner: Any
+    u_prev: np.ndarray  # (3,) last applied output (u_init or NaN before the first sample)
+    Ts: float
+
+    def copy(self) -> LimitedState:
+        return LimitedState(self.inner.copy(), self.u_prev.copy(), self.Ts)
+
+
+class LimitedParams(NamedTuple):
+    """Numba-compatible parameters of :func:`limited_step_nb`."""
+
+    inner_fn: Any
+    inner_params: Any
+    lo: np.ndarray
+    hi: np.ndarray
+    du: np.ndarray  # (3,) du_max * Ts (inf = no rate limit)
+
+
+class LimitedCompiledState(NamedTuple):
+    """Numba-compatible state of :func:`limited_step_nb`."""
+
+    inner: Any
+    u_prev: np.ndarray  # (3,)
+    has_prev: np.ndarray  # int64 (1,)
+
+    def copy(self) -> LimitedCompiledState:
+        return _copy_tuple(self)
+
+
+class LimitedController:
+    """A controller whose output is limited by :class:`ActuatorLimits` (same contract)."""
+
+    def __init__(self, controller: Any, limits: ActuatorLimits) -> None:
+        if isinstance(controller, LimitedController):
+            raise ConfigError("LimitedController: the controller is already limited.")
+        self.controller = controller
+        self.limits = limits
+        self.config = controller.config
+        self.name = controller.name
+
+    def __repr__(self) -> str:
+        return f"LimitedController({self.controller!r}, {self.limits!r})"
+
+    def _u0(self) -> np.ndarray:
+        return np.full(3, np.nan) if self.limits.u_init is None else np.array(self.limits.u_init)
+
+    def init(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int) -> LimitedState:
+        return LimitedState(self.controller.init(model, ref, x0, Ts, n_steps), self._u0(), Ts)
+
+    def step(self, state: LimitedState, k: int, t: float, x: Any):
+        inner, u_raw, info = self.controller.step(state.inner, k, t, x)
+        prev = None if np.any(np.isnan(state.u_prev)) else state.u_prev
+        u = self.limits.apply(u_raw, prev, state.Ts)
+        return LimitedState(inner, u.copy(), state.Ts), u, info
+
+    def compile(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int):
+        cc = self.controller.compile(model, ref, x0, Ts, n_steps)
+        lo, hi = self.limits.bounds
+        du = (
+            np.full(3, np.inf)
+            if self.limits.du_max is None
+            else np.array(self.limits.du_max) * float(Ts)
+        )
+        params = LimitedParams(cc.step_fn, cc.params, lo, hi, du)
+        u0 = self._u0()
+        has = np.array([0 if np.any(np.isnan(u0)) else 1], dtype=np.int64)
+        state = LimitedCompiledState(cc.state, np.nan_to_num(u0), has)
+        return CompiledController(limited_step_nb, params, state)
+
+    def continuous_form(self, model: Any, ref: Any, x0: Any) -> ContinuousForm:
+        """Saturation only (a rate limit has no memoryless continuous form)."""
+        if self.limits.du_max is not None:
+            raise ConfigError(
+                "LimitedController.continuous_form: rate limits need the sampled-data mode; "
+                "use du_max=None in the continuous mode."
+            )
+        form = self.controller.continuous_form(model, ref, x0)
+        lo, hi = self.limits.bounds
+
+        def u_fn(t: float, x: np.ndarray, z: np.ndarray) -> np.ndarray:
+            return np.clip(form.u_fn(t, x, z), lo, hi)
+
+        return ContinuousForm(form.z0, u_fn, form.dz_fn)
+
+
+@numba.njit(cache=True)
+def limited_step_nb(params, state, k, t, x, u_out, info_out) -> None:
+    """Compiled limited step: the inner step, then rate limit and saturation."""
+    params.inner_fn(params.inner_params, state.inner, k, t, x, u_out, info_out)
+    has = state.has_prev[0] == 1
+    for i in range(3):
+        u = u_out[i]
+        if has:
+            up = state.u_prev[i] + params.du[i]
+            dn = state.u_prev[i] - params.du[i]
+            if u > up:
+                u = up
+            elif u < dn:
+                u = dn
+        if u > params.hi[i]:
+            u = params.hi[i]
+        elif u < params.lo[i]:
+            u = params.lo[i]
+        u_out[i] = u
+        state.u_prev[i] = u
+    state.has_prev[0] = 1

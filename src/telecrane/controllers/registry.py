@@ -1,0 +1,78 @@
+"""Registry of the controllers: names, config classes and factories."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+from telecrane.controllers.foc import FOC, FOCConfig
+from telecrane.controllers.nfoc import NFOC, NFOCConfig
+from telecrane.controllers.pid import PID, PIDConfig, StabilisedPID, StabilisedPIDConfig
+from telecrane.controllers.smc import SMC, SMCConfig
+from telecrane.errors import ConfigError
+
+_REGISTRY: dict[str, tuple[type, type]] = {
+    "nfoc": (NFOC, NFOCConfig),
+    "foc": (FOC, FOCConfig),
+    "smc": (SMC, SMCConfig),
+    "pid": (PID, PIDConfig),
+    "pid-stabilised": (StabilisedPID, StabilisedPIDConfig),
+}
+
+#: Names accepted by :func:`make_controller`.
+CONTROLLERS: tuple[str, ...] = tuple(_REGISTRY)
+
+
+def _lookup(name: Any) -> tuple[type, type]:
+    if not isinstance(name, str) or name not in _REGISTRY:
+        raise ConfigError(f"unknown controller {name!r}: expected one of {list(CONTROLLERS)}.")
+    return _REGISTRY[name]
+
+
+def make_config(name: str, **overrides: Any) -> Any:
+    """The config dataclass of controller ``name`` with Table 2 defaults and ``overrides``.
+
+    Unknown override keys are errors that list the valid fields.
+    """
+    _, cfg_cls = _lookup(name)
+    valid = [f.name for f in dataclasses.fields(cfg_cls)]
+    unknown = sorted(set(overrides) - set(valid))
+    if unknown:
+        raise ConfigError(
+            f"controller {name!r}: unknown option(s) {unknown}; valid options are {valid}."
+        )
+    return cfg_cls(**overrides)
+
+
+def controller_from_config(config: Any) -> Any:
+    """Build the controller that a config dataclass describes."""
+    for ctrl_cls, cfg_cls in _REGISTRY.values():
+        if type(config) is cfg_cls:
+            return ctrl_cls(config)
+    raise ConfigError(
+        f"controller_from_config: expected one of "
+        f"{[c.__name__ for _, c in _REGISTRY.values()]}, got {type(config).__name__}."
+    )
+
+
+def make_controller(name: str, **overrides: Any) -> Any:
+    """Build controller ``name`` (one of :data:`CONTROLLERS`) with config ``overrides``.
+
+    Examples
+    --------
+    >>> ctrl = make_controller("nfoc", alpha=0.95)
+    >>> ctrl.config.alpha
+    0.95
+    """
+    return controller_from_config(make_config(name, **overrides))
+
+
+def config_from_dict(d: dict[str, Any]) -> Any:
+    """Inverse of ``config.to_dict()``: ``{"name": ..., field: value, ...}`` -> config."""
+    if not isinstance(d, dict) or "name" not in d:
+        raise ConfigError(
+            f"config_from_dict: expected a dict with a 'name' key (one of {list(CONTROLLERS)}), "
+            f"got {d!r}."
+        )
+    rest = {k: v for k, v in d.items() if k != "name"}
+    return make_config(d["name"], **rest)

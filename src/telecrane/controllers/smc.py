@@ -1,0 +1,239 @@
+"""Sliding-mode controller (60)-(61), extended to all five motions as in the paper.
+
+With ``ea = qa - qad``, ``eu = qu - qud`` and constant targets (spec section 3, item 22)::
+
+    s   = dqa + lam ea + rho eu                                             (61)
+    Ueq = Jua^-1 [ L_nom - Meq (2 lam dqa + lam^2 ea + rho dqu + lam rho eu) ]  (s_dot + lam s = 0)
+    Ua  = Ueq - K sw(s)          (working sign; ``sign="+"`` gives the printed Ua = Ueq + K sw(s))
+
+``K = diag(K)`` acts directly on ``Ua`` (N m, N, N); ``sw`` is the switching function of
+Remark 1 (``sgn`` by default). The printed ``+K`` sign is destabilising (spec item 22): it is
+kept as an option so the paper's literal reading can be run.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar, NamedTuple
+
+import numba
+import numpy as np
+
+from telecrane.controllers.base import (
+    CompiledController,
+    ContinuousForm,
+    Controller,
+    _copy_tuple,
+    as_matrix,
+    as_vector,
+    check_choice,
+    check_k,
+    config_to_dict,
+    set_field,
+    validate_run,
+    validate_x,
+)
+from telecrane.controllers.switching import (
+    SWITCHING,
+    resolve_boundary,
+    switch,
+    switch_scalar_nb,
+    switching_code,
+)
+from telecrane.crane.kernels import reduced_nb
+
+
+@dataclass(frozen=True)
+class SMCConfig:
+    """Configuration of the extended sliding-mode controller (60)-(61); Table 2."""
+
+    name: ClassVar[str] = "smc"
+
+    lam: tuple[float, ...] = (0.8, 0.4, 0.5)
+    """lambda = diag(lam): sliding-surface gains (1/s)."""
+    rho: tuple[tuple[float, ...], ...] = ((1.1, 0.0), (0.0, 0.9), (0.3, 0.0))
+    """rho (3x2): weight of eu = [e_s, e_theta] in the sliding surface (1/s per m or rad)."""
+    K: tuple[float, ...] = (250.0, 210.0, 220.0)
+    """K = diag(K): switching gains applied directly to Ua (N m, N, N)."""
+    sign: str = "-"
+    """Sign of the switching term: "-" (working, spec item 22) or "+" (as printed in (60))."""
+    switching: str = "sign"
+    """Switching function: one of "sign", "sat", "tanh", "sigmoid" (Remark 1)."""
+    boundary: Any = None
+    """Boundary width phi of the smooth switching functions (units of s; None: default)."""
+
+    def __post_init__(self) -> None:
+        cls = type(self).__name__
+        set_field(self, "lam", as_vector(cls, "lam", self.lam, 3, positive=True))
+        set_field(self, "rho", as_matrix(cls, "rho", self.rho, (3, 2), nonnegative=True))
+        set_field(self, "K", as_vector(cls, "K", self.K, 3, nonnegative=True))
+        check_choice(cls, "sign", self.sign, ("-", "+"))
+        check_choice(cls, "switching", self.switching, SWITCHING)
+        set_field(self, "boundary", resolve_boundary(cls, self.switching, self.boundary))
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict (JSON/TOML-able) with the registry ``name``."""
+        return config_to_dict(self)
+
+
+class _SMCContext(NamedTuple):
+    cfg: SMCConfig
+    model: Any
+    qd: np.ndarray
+    lam: np.ndarray
+    rho: np.ndarray
+    K: np.ndarray
+    boundary: np.ndarray | None
+
+
+class SMCState(NamedTuple):
+    """State of the SMC (NumPy path): it has no internal dynamics, only the sample index."""
+
+    ctx: _SMCContext
+    k: int
+
+    def copy(self) -> SMCState:
+        return SMCState(self.ctx, self.k)
+
+
+class SMCParams(NamedTuple):
+    """Numba-compatible parameters of the compiled SMC step."""
+
+    p: np.ndarray
+    qd: np.ndarray
+    lam: np.ndarray
+    rho: np.ndarray
+    K: np.ndarray  # (3,), with the sign folded in: u = Ueq - K sw(s)
+    boundary: np.ndarray
+    flags: np.ndarray  # int64 [switching code]
+
+
+class SMCCompiledState(NamedTuple):
+    """Numba-compatible state of the compiled SMC step."""
+
+    k: np.ndarray  # int64 (1,)
+    work: np.ndarray  # (8,)
+    Meq: np.ndarray  # (3, 3)
+
+    def copy(self) -> SMCCompiledState:
+        return _copy_tuple(self)
+
+
+def _smc_law(ctx: _SMCContext, model: Any, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Return (u, s) of (60)-(61) at state x."""
+    q, dq = x[:5], x[5:]
+    red = model.reduced(q, dq)
+    f = q - ctx.qd
+    ea, eu = f[:3], f[3:]
+    rho_eu = ctx.rho @ eu
+    s = dq[:3] + ctx.lam * ea + rho_eu
+    bracket = 2.0 * ctx.lam * dq[:3] + ctx.lam**2 * ea + ctx.rho @ dq[3:] + ctx.lam * rho_eu
+    Meq = np.asarray(red.Meq, dtype=float)
+    ueq = (np.asarray(red.L_nom, dtype=float) - Meq @ bracket) / np.asarray(red.Jua, dtype=float)
+    sgn = -1.0 if ctx.cfg.sign == "-" else 1.0
+    u = ueq + sgn * ctx.K * switch(s, ctx.cfg.switching, ctx.boundary)
+    return u, s
+
+
+class SMC(Controller):
+    """Extended sliding-mode controller (60)-(61) with the working sign (spec item 22)."""
+
+    config_class = SMCConfig
+    name = "smc"
+
+    def _context(self, model: Any, ref: np.ndarray) -> _SMCContext:
+        cfg = self.config
+        return _SMCContext(
+            cfg,
+            model,
+            np.array(ref),
+            np.array(cfg.lam),
+            np.array(cfg.rho),
+            np.array(cfg.K),
+            None if cfg.boundary is None else np.array(cfg.boundary),
+        )
+
+    def init(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int) -> SMCState:
+        """Initial state (the SMC is static; the state only counts samples)."""
+        ref, x0, Ts, n_steps = validate_run(ref, x0, Ts, n_steps)
+        return SMCState(self._context(model, ref), 0)
+
+    def step(self, state: SMCState, k: int, t: float, x: Any):
+        """Return ``(new_state, u (3,), info (6,) = [s, 0, 0, 0])``; pure."""
+        check_k(state.k, k)
+        u, s = _smc_law(state.ctx, state.ctx.model, validate_x(x))
+        return SMCState(state.ctx, state.k + 1), u, np.concatenate([s, np.zeros(3)])
+
+    def compile(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int):
+        """Return a :class:`CompiledController` running :func:`smc_step_nb`."""
+        ref, x0, Ts, n_steps = validate_run(ref, x0, Ts, n_steps)
+        cfg = self.config
+        sgn = -1.0 if cfg.sign == "-" else 1.0
+        params = SMCParams(
+            p=np.asarray(model.packed, dtype=np.float64),
+            qd=np.array(ref, dtype=np.float64),
+            lam=np.array(cfg.lam),
+            rho=np.array(cfg.rho),
+            K=-sgn * np.array(cfg.K),
+            boundary=np.ones(3) if cfg.boundary is None else np.array(cfg.boundary),
+            flags=np.array([switching_code(cfg.switching)], dtype=np.int64),
+        )
+        state = SMCCompiledState(np.zeros(1, dtype=np.int64), np.zeros(8), np.zeros((3, 3)))
+        return CompiledController(smc_step_nb, params, state)
+
+    def continuous_form(self, model: Any, ref: Any, x0: Any) -> ContinuousForm:
+        """The SMC as a static law: ``z`` is empty."""
+        ref, x0 = validate_run(ref, x0)
+        ctx = self._context(model, ref)
+
+        def u_fn(t: float, x: np.ndarray, z: np.ndarray) -> np.ndarray:
+            return _smc_law(ctx, model, validate_x(x))[0]
+
+        def dz_fn(t: float, x: np.ndarray, z: np.ndarray) -> np.ndarray:
+            return np.zeros(0)
+
+        return ContinuousForm(np.zeros(0), u_fn, dz_fn)
+
+
+@numba.njit(cache=True)
+def smc_step_nb(params, state, k, t, x, u_out, info_out) -> None:
+    """Compiled SMC step (the twin of :meth:`SMC.step`)."""
+    if k != state.k[0]:
+        raise ValueError("smc_step_nb: sample index k does not follow the state's")
+    Lnom = state.work[0:3]
+    Jua = state.work[3:6]
+    Meq = state.Meq
+    q = x[:5]
+    dq = x[5:]
+    reduced_nb(params.p, q, dq, Meq, Lnom, Jua)
+    eu0 = q[3] - params.qd[3]
+    eu1 = q[4] - params.qd[4]
+    lam = params.lam
+    rho = params.rho
+    b0 = 0.0
+    b1 = 0.0
+    b2 = 0.0
+    for i in range(3):
+        ea = q[i] - params.qd[i]
+        rho_eu = rho[i, 0] * eu0 + rho[i, 1] * eu1
+        s = dq[i] + lam[i] * ea + rho_eu
+        info_out[i] = s
+        info_out[3 + i] = 0.0
+        b = (
+            2.0 * lam[i] * dq[i]
+            + lam[i] * lam[i] * ea
+            + rho[i, 0] * dq[3]
+            + rho[i, 1] * dq[4]
+            + lam[i] * rho_eu
+        )
+        if i == 0:
+            b0 = b
+        elif i == 1:
+            b1 = b
+        else:
+            b2 = b
+    for i in range(3):
+        ueq = (Lnom[i] - (Meq[i, 0] * b0 + Meq[i, 1] * b1 + Meq[i, 2] * b2)) / Jua[i]
+        sw = switch_scalar_nb(params.flags[0], info_out[i], params.boundary[i])
+        u_out[i] = ueq - params.K[i] * sw
+    state.k[0] = k + 1

@@ -1,0 +1,327 @@
+"""Figures of closed-loop runs (the equivalents of the paper's Figs. 2-13).
+
+Every function reads :class:`telecrane.results.SimulationResult` objects (or anything with the
+same attributes ``t, x, u, Lhat, ref, status, t_fail``) and returns a
+:class:`matplotlib.figure.Figure` built without :mod:`matplotlib.pyplot`, so nothing depends on
+a display or a global backend. :func:`save_figure` writes PNG and SVG.
+
+Units on the axes: angles in degrees (the drum angle phi in rad, as its target is 18.26 rad),
+lengths in m, the drum torque in kN m and the cylinder forces in kN. The wind pulse is shaded
+and the fault onsets are drawn as dotted vertical lines (read from the run's resolved scenario
+when it names them, else the paper's 20-25 s window and 25/30/32 s onsets).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "OUTPUT_LABELS",
+    "figure_deviation_overlay",
+    "figure_inputs",
+    "figure_lhat",
+    "figure_output_cases",
+    "figure_outputs_grid",
+    "save_figure",
+]
+
+_STATE_INDEX = {"phi": 0, "psi": 1, "q": 2, "s": 3, "theta": 4}
+_INPUT_INDEX = {"Mh": 0, "Fl": 1, "Fe": 2}
+
+#: (axis label, factor from SI) of every plotted signal.
+OUTPUT_LABELS: dict[str, tuple[str, float]] = {
+    "phi": ("drum rotation $\\varphi$ [rad]", 1.0),
+    "psi": ("boom luff $\\psi$ [deg]", 180.0 / math.pi),
+    "q": ("boom extension $q$ [m]", 1.0),
+    "s": ("rope length $s$ [m]", 1.0),
+    "theta": ("payload swing $\\theta$ [deg]", 180.0 / math.pi),
+    "Mh": ("drum torque $M_h$ [kN m]", 1e-3),
+    "Fl": ("luff-cylinder force $F_l$ [kN]", 1e-3),
+    "Fe": ("telescopic-cylinder force $F_e$ [kN]", 1e-3),
+}
+_TITLES = {
+    "phi": "Rotation of the hoisting drum",
+    "psi": "Luffing angle of the boom",
+    "q": "Extension of the telescopic boom",
+    "s": "Lifting the payload (rope length)",
+    "theta": "Payload swing",
+    "Mh": "Torque of the hoisting drum",
+    "Fl": "Pushing force of the luff cylinder",
+    "Fe": "Force of the telescopic cylinder",
+}
+_LHAT_LABELS = (
+    "$\\hat L_\\varphi$ [N m]",
+    "$\\hat L_\\psi$ [N m]",
+    "$\\hat L_q$ [N]",
+)
+_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf", "#7f7f7f")
+
+
+def _figure(nrows: int, ncols: int, size: tuple[float, float]):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=size, layout="constrained")
+    axes = fig.subplots(nrows, ncols, squeeze=False)
+    return fig, axes
+
+
+def _events(res: Any) -> tuple[tuple[float, float] | None, list[float]]:
+    """Wind window and fault onsets of a run (from its scenario dict, else the paper's)."""
+    scn = getattr(res, "scenario", None) or {}
+    wind: tuple[float, float] | None = (20.0, 25.0)
+    faults: list[float] = [25.0, 30.0, 32.0]
+    w = scn.get("wind", "missing") if isinstance(scn, Mapping) else "missing"
+    if w is None:
+        wind = None
+    elif isinstance(w, Mapping) and "t_on" in w and "t_off" in w:
+        wind = (float(w["t_on"]), float(w["t_off"]))
+    f = scn.get("faults", "missing") if isinstance(scn, Mapping) else "missing"
+    if f is None:
+        faults = []
+    elif isinstance(f, Mapping):
+        onsets = []
+        for k, v in f.items():
+            if k.startswith("t_on"):
+                vals = v if isinstance(v, list | tuple) else [v]
+                onsets += [float(x) for x in vals if _is_num(x)]
+        if onsets:
+            faults = sorted(set(onsets))
+    return wind, faults
+
+
+def _is_num(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _mark_events(ax, runs: Sequence[Any]) -> None:
+    winds = set()
+    faults: set[float] = set()
+    for r in runs:
+        w, f = _events(r)
+        if w is not None:
+            winds.add(w)
+        faults.update(f)
+    for lo, hi in sorted(winds):
+        ax.axvspan(lo, hi, color="0.85", alpha=0.5, lw=0, zorder=0)
+    for tf in sorted(faults):
+        ax.axvline(tf, color="0.45", ls=":", lw=0.8, zorder=0)
+
+
+def _signal(res: Any, name: str) -> np.ndarray:
+    if name in _STATE_INDEX:
+        return res.x[:, _STATE_INDEX[name]]
+    if name in _INPUT_INDEX:
+        return res.u[:, _INPUT_INDEX[name]]
+    raise KeyError(f"unknown signal {name!r}; valid: {list(_STATE_INDEX) + list(_INPUT_INDEX)}")
+
+
+def _label(res: Any, label: str) -> str:
+    if getattr(res, "status", "ok") != "ok":
+        tf = getattr(res, "t_fail", float("nan"))
+        when = f" at t = {tf:.2f} s" if _is_num(tf) else ""
+        return f"{label} (diverged{when})"
+    return label
+
+
+def _plot_target(ax, runs: Sequence[Any], name: str, factor: float) -> None:
+    if name not in _STATE_INDEX:
+        return
+    targets = {float(r.ref[_STATE_INDEX[name]]) for r in runs if np.all(np.isfinite(r.ref))}
+    for i, yd in enumerate(sorted(targets)):
+        ax.axhline(yd * factor, color="k", ls="--", lw=0.8, label="target" if i == 0 else None)
+
+
+def figure_output_cases(
+    runs: Mapping[str, Any],
+    name: str,
+    baselines: Mapping[str, Any] | None = None,
+    title: str | None = None,
+    deviation_from: float = 15.0,
+):
+    """One output of several runs against time (Figs. 2-6 style).
+
+    Parameters
+    ----------
+    runs : mapping label -> result
+        The runs to overlay (e.g. ``{"alpha = 1": r1, "alpha = 0.95": r2, ...}``).
+    name : {"phi", "psi", "q", "s", "theta"}
+        The output.
+    baselines : mapping label -> result, optional
+        Undisturbed twins of ``runs`` (same keys). When given, a lower panel shows the
+        deviation ``y_run - y_baseline`` for ``t >= deviation_from`` (the quantity behind Aw
+        and Af).
+    title : str, optional
+        Figure title (default: the paper's caption of that output).
+    """
+    label, k = OUTPUT_LABELS[name]
+    two = bool(baselines)
+    fig, axes = _figure(2 if two else 1, 1, (7.0, 5.6 if two else 3.6))
+    ax = axes[0, 0]
+    _mark_events(ax, list(runs.values()))
+    for i, (lab, r) in enumerate(runs.items()):
+        ax.plot(r.t, _signal(r, name) * k, color=_COLORS[i % len(_COLORS)], lw=1.3,
+                label=_label(r, lab))
+    _plot_target(ax, list(runs.values()), name, k)
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel(label)
+    ax.set_title(title or _TITLES[name])
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    if two:
+        ax2 = axes[1, 0]
+        _mark_events(ax2, list(runs.values()))
+        for i, (lab, r) in enumerate(runs.items()):
+            b = baselines.get(lab) if baselines else None
+            if b is None:
+                continue
+            n = min(r.t.size, b.t.size)
+            sel = r.t[:n] >= deviation_from
+            dev = (_signal(r, name)[:n] - _signal(b, name)[:n]) * k
+            ax2.plot(r.t[:n][sel], dev[sel], color=_COLORS[i % len(_COLORS)], lw=1.1, label=lab)
+        unit = label.split("[")[-1].rstrip("]")
+        ax2.set_xlabel("time t [s]")
+        ax2.set_ylabel(f"deviation from the undisturbed run [{unit}]")
+        ax2.set_title("Effect of wind (shaded, 20-25 s) and faults (dotted onsets)", fontsize=9)
+        ax2.grid(alpha=0.3)
+        ax2.legend(fontsize=8, loc="best")
+    return fig
+
+
+def figure_inputs(runs: Mapping[str, Any], name: str, title: str | None = None,
+                  zoom: tuple[float, float] | None = (0.0, 1.0)):
+    """One control input of several runs (Figs. 7-9 style), with a zoom on the start-up.
+
+    The fractional laws have a start-up peak (spec section 4: ``w ~ v(0) t^-nu``); the right
+    panel zooms on ``zoom`` (s) so the peak and the chattering are visible.
+    """
+    label, k = OUTPUT_LABELS[name]
+    ncols = 2 if zoom else 1
+    fig, axes = _figure(1, ncols, (10.0 if zoom else 7.0, 3.6))
+    for j in range(ncols):
+        ax = axes[0, j]
+        if j == 0:
+            _mark_events(ax, list(runs.values()))
+        for i, (lab, r) in enumerate(runs.items()):
+            t = r.t
+            y = _signal(r, name) * k
+            if j == 1:
+                sel = (t >= zoom[0]) & (t <= zoom[1])
+                t, y = t[sel], y[sel]
+            ax.plot(t, y, color=_COLORS[i % len(_COLORS)], lw=1.0, label=_label(r, lab))
+        ax.set_xlabel("time t [s]")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        if j == 0:
+            ax.set_title(title or _TITLES[name])
+            ax.legend(fontsize=8, loc="best")
+        else:
+            ax.set_title(f"zoom on {zoom[0]:g}-{zoom[1]:g} s (start-up)", fontsize=9)
+    return fig
+
+
+def figure_lhat(runs: Mapping[str, Any], title: str = "Estimator output $\\hat L(z)$ (46)"):
+    """The three components of the estimator output of several runs (Fig. 10 style)."""
+    fig, axes = _figure(3, 1, (7.0, 7.0))
+    for c in range(3):
+        ax = axes[c, 0]
+        _mark_events(ax, list(runs.values()))
+        for i, (lab, r) in enumerate(runs.items()):
+            ax.plot(r.t, r.Lhat[:, c], color=_COLORS[i % len(_COLORS)], lw=1.0,
+                    label=_label(r, lab))
+        ax.set_ylabel(_LHAT_LABELS[c])
+        ax.grid(alpha=0.3)
+        ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3))
+    axes[0, 0].set_title(title)
+    axes[0, 0].legend(fontsize=8, loc="best")
+    axes[-1, 0].set_xlabel("time t [s]")
+    return fig
+
+
+def figure_outputs_grid(
+    runs: Mapping[str, Any],
+    names: Sequence[str] = ("phi", "psi", "q", "s", "theta"),
+    title: str = "",
+    styles: Mapping[str, Mapping[str, Any]] | None = None,
+):
+    """Several outputs of several runs, one panel per output (Figs. 11-13 style)."""
+    n = len(names)
+    ncols = 2 if n > 2 else 1
+    nrows = math.ceil(n / ncols)
+    fig, axes = _figure(nrows, ncols, (10.0, 2.6 * nrows + 0.6))
+    flat = [axes[i // ncols, i % ncols] for i in range(nrows * ncols)]
+    for j, name in enumerate(names):
+        ax = flat[j]
+        label, k = OUTPUT_LABELS[name]
+        _mark_events(ax, list(runs.values()))
+        for i, (lab, r) in enumerate(runs.items()):
+            kw = {"color": _COLORS[i % len(_COLORS)], "lw": 1.2}
+            if styles and lab in styles:
+                kw.update(styles[lab])
+            ax.plot(r.t, _signal(r, name) * k, label=_label(r, lab), **kw)
+        _plot_target(ax, list(runs.values()), name, k)
+        ax.set_ylabel(label)
+        ax.set_xlabel("time t [s]")
+        ax.grid(alpha=0.3)
+        if j == 0:
+            ax.legend(fontsize=8, loc="best")
+    for ax in flat[n:]:
+        ax.set_visible(False)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def figure_deviation_overlay(
+    runs: Mapping[str, Any],
+    reference: Any,
+    names: Sequence[str] = ("psi", "q", "s", "theta"),
+    title: str = "",
+):
+    """Difference of several runs from one reference run, one panel per output.
+
+    Used for the sensitivity study (Fig. 11 complement) and the literal readings, where the
+    differences are too small to see on the full response.
+    """
+    n = len(names)
+    ncols = 2 if n > 2 else 1
+    nrows = math.ceil(n / ncols)
+    fig, axes = _figure(nrows, ncols, (10.0, 2.6 * nrows + 0.6))
+    flat = [axes[i // ncols, i % ncols] for i in range(nrows * ncols)]
+    for j, name in enumerate(names):
+        ax = flat[j]
+        label, k = OUTPUT_LABELS[name]
+        _mark_events(ax, [reference, *runs.values()])
+        for i, (lab, r) in enumerate(runs.items()):
+            m = min(r.t.size, reference.t.size)
+            dev = (_signal(r, name)[:m] - _signal(reference, name)[:m]) * k
+            ax.plot(r.t[:m], dev, color=_COLORS[(i + 1) % len(_COLORS)], lw=1.1,
+                    label=_label(r, lab))
+        unit = label.split("[")[-1].rstrip("]")
+        ax.set_ylabel(f"$\\Delta$ {label.split('[')[0].strip()} [{unit}]")
+        ax.set_xlabel("time t [s]")
+        ax.grid(alpha=0.3)
+        if j == 0:
+            ax.legend(fontsize=8, loc="best")
+    for ax in flat[n:]:
+        ax.set_visible(False)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def save_figure(fig, directory: str | Path, stem: str,
+                formats: Sequence[str] = ("png", "svg"), dpi: int = 130) -> list[Path]:
+    """Write ``fig`` as ``directory/stem.<fmt>`` for each format; return the paths."""
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for fmt in formats:
+        p = out / f"{stem}.{fmt}"
+        fig.savefig(p, format=fmt, dpi=dpi)
+        paths.append(p)
+    return paths

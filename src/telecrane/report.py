@@ -1,0 +1,646 @@
+"""Tables and reports: a tiny document model rendered to Markdown and self-contained HTML.
+
+A report is a list of blocks (:class:`Heading`, :class:`Para`, :class:`Table`,
+:class:`Figure`, :class:`Bullets`). :func:`render_markdown` writes figures as relative links;
+:func:`render_html` embeds them as base64 PNG so the HTML file stands alone. Tables are written
+without optional dependencies (pandas' ``to_markdown`` needs ``tabulate``).
+
+This module only formats; the numbers and the sentences that explain them are computed by
+:mod:`telecrane.reproduce` from the runs.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+__all__ = [
+    "Bullets",
+    "Figure",
+    "Heading",
+    "Para",
+    "Table",
+    "fmt",
+    "render_html",
+    "render_markdown",
+    "table_to_csv_rows",
+]
+
+
+@dataclass(frozen=True)
+class Heading:
+    """A section heading; ``level`` 1 is the title."""
+
+    text: str
+    level: int = 2
+
+
+@dataclass(frozen=True)
+class Para:
+    """A paragraph of plain text (``**bold**`` and ``code`` spans are passed through)."""
+
+    text: str
+
+
+@dataclass(frozen=True)
+class Bullets:
+    """A bulleted list."""
+
+    items: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table: header row, body rows (already formatted strings) and an optional caption."""
+
+    header: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]
+    caption: str = ""
+    notes: tuple[str, ...] = field(default_factory=tuple)
+
+    def __post_init__(self) -> None:
+        n = len(self.header)
+        for i, r in enumerate(self.rows):
+            if len(r) != n:
+                raise ValueError(
+                    f"Table: row {i} has {len(r)} cells, the header has {n}: {r!r}"
+                )
+
+
+@dataclass(frozen=True)
+class Figure:
+    """A figure: path of its PNG (relative links are made against the report's folder)."""
+
+    png: Path
+    caption: str
+    svg: Path | None = None
+
+
+Block = Heading | Para | Bullets | Table | Figure
+
+
+def fmt(v: Any, digits: int = 4) -> str:
+    """Format a number for a table: ``X`` for None, ``inf``/``n/a`` spelled out, ``digits``
+    significant digits, scientific notation outside [1e-3, 1e4)."""
+    if v is None:
+        return "X"
+    if isinstance(v, str):
+        return v
+    if isinstance(v, bool):
+        return str(v)
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        return str(v)
+    if math.isnan(x):
+        return "n/a"
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    if x == 0:
+        return "0"
+    if abs(x) >= 1e4 or abs(x) < 1e-3:
+        return f"{x:.{digits - 1}e}"
+    return f"{x:.{digits}g}"
+
+
+def _md_cell(s: str) -> str:
+    return s.replace("|", "\\|").replace("\n", " ")
+
+
+def render_markdown(blocks: Sequence[Block], base_dir: str | Path) -> str:
+    """Render blocks as GitHub-flavoured Markdown; figure links relative to ``base_dir``."""
+    base = Path(base_dir)
+    out: list[str] = []
+    for b in blocks:
+        if isinstance(b, Heading):
+            out.append("#" * b.level + " " + b.text)
+        elif isinstance(b, Para):
+            out.append(b.text)
+        elif isinstance(b, Bullets):
+            out.append("\n".join(f"- {it}" for it in b.items))
+        elif isinstance(b, Table):
+            lines = []
+            if b.caption:
+                lines.append(f"**{b.caption}**")
+                lines.append("")
+            lines.append("| " + " | ".join(_md_cell(h) for h in b.header) + " |")
+            lines.append("|" + "|".join(" --- " for _ in b.header) + "|")
+            for r in b.rows:
+                lines.append("| " + " | ".join(_md_cell(c) for c in r) + " |")
+            for note in b.notes:
+                lines.append("")
+                lines.append(f"*{note}*")
+            out.append("\n".join(lines))
+        elif isinstance(b, Figure):
+            rel = _rel(b.png, base)
+            extra = f" ([SVG]({_rel(b.svg, base)}))" if b.svg is not None else ""
+            out.append(f"![{b.caption}]({rel})\n\n*{b.caption}*{extra}")
+        else:  # pragma: no cover - the union is closed
+            raise TypeError(f"render_markdown: unknown block {type(b).__name__}")
+        out.append("")
+    return "\n".join(out).rstrip() + "\n"
+
+
+def _rel(p: Path, base: Path) -> str:
+    try:
+        return Path(p).resolve().relative_to(base.resolve()).as_posix()
+    except ValueError:
+        return Path(p).as_posix()
+
+
+def _inline_html(text: str) -> str:
+    """Escape text and turn ``code`` and **bold** spans into HTML."""
+    s = html.escape(text)
+    parts = s.split("`")
+    s = "".join(f"<code>{p}</code>" if i % 2 else p for i, p in enumerate(parts))
+    parts = s.split("**")
+    return "".join(f"<strong>{p}</strong>" if i % 2 else p for i, p in enumerate(parts))
+
+
+_CSS = """
+body { font-family: system-ui, -apple-system, Segoe UI, Roboto, sans-serif; max-width: 1100px;
+       margin: 2em auto; padding: 0 1em; line-height: 1.45; color: #222; }
+table { border-collapse: collapse; margin: 0.8em 0; font-size: 0.88em; }
+th, td { border: 1px solid #bbb; padding: 3px 7px; text-align: right; }
+th { background: #eee; } td:first-child, th:first-child { text-align: left; }
+figure { margin: 1.2em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
+figcaption { font-style: italic; font-size: 0.9em; }
+code { background: #f4f4f4; padding: 0 3px; }
+.note { font-size: 0.85em; color: #555; }
+"""
+
+
+def render_html(blocks: Sequence[Block], title: str) -> str:
+    """Render blocks as one self-contained HTML page (figures embedded as base64 PNG)."""
+    out = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        f"<title>{html.escape(title)}</title>",
+        f"<style>{_CSS}</style></head><body>",
+    ]
+    for b in blocks:
+        if isinstance(b, Heading):
+            lvl = min(max(b.level, 1), 6)
+            out.append(f"<h{lvl}>{_inline_html(b.text)}</h{lvl}>")
+        elif isinstance(b, Para):
+            out.append(f"<p>{_inline_html(b.text)}</p>")
+        elif isinstance(b, Bullets):
+            out.append("<ul>" + "".join(f"<li>{_inline_html(i)}</li>" for i in b.items) + "</ul>")
+        elif isinstance(b, Table):
+            rows = []
+            if b.caption:
+                rows.append(f"<caption><strong>{_inline_html(b.caption)}</strong></caption>")
+            rows.append("<tr>" + "".join(f"<th>{_inline_html(h)}</th>" for h in b.header) + "</tr>")
+            for r in b.rows:
+                rows.append("<tr>" + "".join(f"<td>{_inline_html(c)}</td>" for c in r) + "</tr>")
+            out.append("<table>" + "".join(rows) + "</table>")
+            for note in b.notes:
+                out.append(f'<p class="note">{_inline_html(note)}</p>')
+        elif isinstance(b, Figure):
+            data = base64.b64encode(Path(b.png).read_bytes()).decode("ascii")
+            out.append(
+                f'<figure><img alt="{html.escape(b.caption)}" '
+                f'src="data:image/png;base64,{data}"><figcaption>'
+                f"{_inline_html(b.caption)}</figcaption></figure>"
+            )
+        else:  # pragma: no cover
+            raise TypeError(f"render_html: unknown block {type(b).__name__}")
+    out.append("</body></html>")
+    return "\n".join(out) + "\n"
+
+
+def table_to_csv_rows(t: Table) -> list[list[str]]:
+    """The header and rows of a :class:`Table` as lists (for :mod:`csv`)."""
+    return [list(t.header), *[list(r) for r in t.rows]]
+
+
+# --------------------------------------------------------------------------------------------
+# The reproduction report (numbers from telecrane.reproduce.Analysis)
+# --------------------------------------------------------------------------------------------
+_OUT_TITLE = {"psi": "luff psi", "q": "extension q", "s": "hoist s", "theta": "swing theta"}
+_METRIC_UNITS_NOTE = (
+    "Units: Mp in % of the step (swing theta: its peak in deg); ts in s; ess, Aw, Af in deg "
+    "for psi and theta, m for q and s. diff = ours - paper. X = the paper gives no value."
+)
+
+
+def _finite(v: Any) -> bool:
+    try:
+        return math.isfinite(float(v))
+    except (TypeError, ValueError):
+        return False
+
+
+def _cell(df: Any, block: str, metric: str, output: str) -> tuple[float, float, str]:
+    sel = df[(df["block"] == block) & (df["metric"] == metric) & (df["output"] == output)]
+    if sel.empty:
+        return math.nan, math.nan, "no such cell"
+    r = sel.iloc[0]
+    return float(r["ours"]), float(r["paper"]), str(r["note"])
+
+
+def _block_table(df: Any, block: str) -> Table:
+    from telecrane.paper_data import METRICS, OUTPUTS
+
+    header = ["metric"]
+    for o in OUTPUTS:
+        header += [f"{o} ours", f"{o} paper", f"{o} diff"]
+    rows = []
+    notes: list[str] = []
+    for m in METRICS:
+        row = [m]
+        for o in OUTPUTS:
+            ours, paper, note = _cell(df, block, m, o)
+            row += [fmt(ours), "X" if not _finite(paper) else fmt(paper),
+                    fmt(ours - paper) if _finite(ours) and _finite(paper) else "n/a"]
+            if note and note not in notes:
+                notes.append(note)
+        rows.append(tuple(row))
+    return Table(tuple(header), tuple(rows), caption=block,
+                 notes=(_METRIC_UNITS_NOTE, *(f"n/a: {n}" for n in notes)))
+
+
+def comparison_blocks(an: Any, table: int) -> list[Block]:
+    """Markdown blocks of the recomputed Table 3 or 4 (one sub-table per block)."""
+    from telecrane.metrics import DEFINITIONS
+
+    df = an.table3 if table == 3 else an.table4
+    blocks: list[Block] = [
+        Heading(f"Table {table} recomputed beside the paper's values", 2),
+        Para(
+            "Mp, ts and ess are measured on the undisturbed run of each controller; Aw on the "
+            "pair (wind, undisturbed) for t >= 20 s and Af on the pair (wind + faults, wind) "
+            f"for t >= 25 s. Controller period Ts = {an.Ts:g} s (sampled-data, zero-order "
+            "hold, RK4)." + (" QUICK MODE: coarser Ts than the paper's scenario." if an.quick
+                             else "")
+        ),
+        Bullets(tuple(f"**{m}**: {DEFINITIONS[m]}" for m in ("Mp", "ts", "ess", "Aw", "Af"))),
+    ]
+    for block in dict.fromkeys(df["block"]):
+        blocks.append(_block_table(df, block))
+    return blocks
+
+
+def _status_counts(an: Any) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for o in an.outcomes.values():
+        out[o.status] = out.get(o.status, 0) + 1
+    return out
+
+
+def _row(rows: list[dict], **match) -> dict | None:
+    for r in rows:
+        if all(r.get(k) == v for k, v in match.items()):
+            return r
+    return None
+
+
+def _explain_closed_form(an: Any) -> list[Block]:
+    blocks: list[Block] = [Heading("Steady-state errors and the Mittag-Leffler decay", 3)]
+    if not an.closed_form:
+        return [*blocks, Para("No undisturbed NFOC run is available, so no prediction.")]
+    items = []
+    for r in an.closed_form:
+        ours_ess, paper_ess, _ = _cell(an.table3, f"FO = {r['alpha']:g}", "ess", r["output"])
+        unit = r["unit"]
+        agree = abs(r["ess_meas"] - r["ess_pred"]) <= max(
+            0.1 * r["ess_pred"], 5 * r["ess_pred_err"], 1e-4
+        )
+        verdict = (
+            "the measured error is the one the fractional closed loop predicts"
+            if agree
+            else f"the measurement departs from the prediction by "
+            f"{fmt(abs(r['ess_meas'] - r['ess_pred']))} {unit} (the prediction neglects the "
+            "rho coupling and any model mismatch)"
+        )
+        items.append(
+            f"alpha = {r['alpha']:g}, {_OUT_TITLE[r['output']]}: our ess is "
+            f"{fmt(r['ess_meas'])} {unit} at t = {r['t_end']:g} s; the closed-form "
+            f"Mittag-Leffler prediction is {fmt(r['ess_pred'])} {unit} "
+            f"(numerical error estimate {fmt(r['ess_pred_err'])}); Table 3 reports "
+            f"{fmt(paper_ess)}. {verdict[0].upper() + verdict[1:]}. The measured sliding "
+            f"variable stays within {fmt(r['e_dev_rel'])} |e(0)| of its closed form."
+        )
+    frac = [r for r in an.closed_form if r["alpha"] < 1 and r["output"] == "psi"]
+    text = (
+        "Under exact model cancellation each sliding variable obeys D^alpha e + lam e = "
+        "-eta sgn(e) (spec section 4), so e(t) = e(0) E_alpha(-lam t^alpha) + (eta/lam)"
+        "(E_alpha(-lam t^alpha) - 1) sgn(e(0)) until it reaches zero, and the tracking error "
+        "then obeys D^alpha e_a + lam e_a = e(t). The Mittag-Leffler function decays "
+        "algebraically for alpha < 1 (E_alpha(-x) ~ x^-1 / Gamma(1 - alpha)), not faster than "
+        "an exponential, so an error remains at the end of the run."
+    )
+    if frac:
+        worst = max(frac, key=lambda r: r["ess_meas"])
+        text += (
+            f" The largest remaining luff error is {fmt(worst['ess_meas'])} deg at alpha = "
+            f"{worst['alpha']:g}, where Table 3 prints ess = 0."
+        )
+    return [*blocks, Para(text), Bullets(tuple(items))]
+
+
+def _explain_settling(an: Any) -> list[Block]:
+    items = []
+    for r in an.closed_form:
+        ours, paper, _ = _cell(an.table3, f"FO = {r['alpha']:g}", "ts", r["output"])
+        items.append(
+            f"alpha = {r['alpha']:g}, {_OUT_TITLE[r['output']]} (lam = {r['lam']:g}): our ts = "
+            f"{fmt(ours)} s, the closed form gives {fmt(r['ts_pred'])} s; Table 3: "
+            f"{fmt(paper)} s."
+        )
+    if not items:
+        return []
+    diffs = [
+        _cell(an.table3, f"FO = {r['alpha']:g}", "ts", r["output"])
+        for r in an.closed_form
+    ]
+    gaps = [p - o for o, p, _ in diffs if _finite(o) and _finite(p)]
+    agree = [abs(r["ts_meas"] - r["ts_pred"]) for r in an.closed_form
+             if _finite(r["ts_meas"]) and _finite(r["ts_pred"])]
+    text = (
+        "With exact cancellation the settling time of an actuated channel is set by lam (and "
+        "eta) alone. "
+    )
+    if agree:
+        text += (
+            f"Our measured settling times agree with that prediction to within "
+            f"{fmt(max(agree))} s, so they are a property of the Table-2 gains, not of our "
+            "numerics. "
+        )
+    if gaps:
+        text += (
+            f"The paper's values differ from ours by {fmt(min(gaps))} to {fmt(max(gaps))} s "
+            "(paper - ours); the printed gains do not imply the paper's settling times."
+        )
+    return [Heading("Settling times", 3), Para(text), Bullets(tuple(items))]
+
+
+def _explain_wind_faults(an: Any) -> list[Block]:
+    items = []
+    for alpha in (1.0, 0.95, 0.9):
+        b = f"FO = {alpha:g}"
+        parts = []
+        for m in ("Aw", "Af"):
+            for o in ("psi", "theta", "q", "s"):
+                ours, paper, note = _cell(an.table3, b, m, o)
+                parts.append(f"{m} {o}: ours {fmt(ours)}, paper {fmt(paper)}")
+        items.append(f"alpha = {alpha:g}: " + "; ".join(parts) + ".")
+    smc = [f"{m} {o}: ours {fmt(_cell(an.table4, 'Extended SMC', m, o)[0])}, paper "
+           f"{fmt(_cell(an.table4, 'Extended SMC', m, o)[1])}"
+           for m in ("Aw", "Af") for o in ("psi", "theta", "q", "s")]
+    items.append("SMC: " + "; ".join(smc) + ".")
+    blocks: list[Block] = [
+        Heading("Deviations under wind (Aw) and faults (Af)", 3),
+        Para(
+            "Aw and Af are differences between paired runs of the same controller (degrees for "
+            "psi and theta, metres for q and s; the paper states no unit, spec item 27). The "
+            "wind of (62) gives [wB, wC, wp] = [312, 99, 4.9] N on a crane whose luff channel "
+            "carries about 1e6 N m, and the switching gains eta are 1e-3 of the errors' scale, "
+            "so the deviations are set by how the nominal-model controller rejects an "
+            "unmodelled force."
+        ),
+        Bullets(tuple(items)),
+    ]
+    fr = an.faults
+    sent = []
+    for ctrl in ("nfoc", "smc"):
+        lit = _row(fr, controller=ctrl, reading="literal Delta")
+        e80 = _row(fr, controller=ctrl, reading="80 % efficiency")
+        if lit is None or e80 is None:
+            continue
+        label = "NFOC (alpha = 1)" if ctrl == "nfoc" else "SMC"
+        paper = (_cell(an.table3, "FO = 1", "Af", "psi")[1] if ctrl == "nfoc"
+                 else _cell(an.table4, "Extended SMC", "Af", "psi")[1])
+        s = (f"{label}: with the printed Delta = 1e-5 diag(1.5, 1.2, 1.4) the luff Af is "
+             f"{fmt(lit['Af_psi'])} deg")
+        if e80["status"] == "diverged":
+            s += (f"; with the 80 % efficiency loss the run diverges at t = "
+                  f"{e80['t_fail']:.2f} s (the boom is lost)")
+        else:
+            s += f"; with the 80 % efficiency loss it is {fmt(e80['Af_psi'])} deg"
+        s += f". Table {'3' if ctrl == 'nfoc' else '4'} reports {fmt(paper)} deg"
+        lo, hi = lit["Af_psi"], e80["Af_psi"] if e80["status"] == "ok" else math.inf
+        if _finite(paper) and _finite(lo) and lo < paper < hi:
+            s += ", between the two readings: it cannot be reproduced from the printed data."
+        else:
+            s += "."
+        sent.append(s)
+    if sent:
+        blocks.append(Para("The luff fault (8) has two readings (spec item 8). " + " ".join(sent)))
+    return blocks
+
+
+def _explain_estimator(an: Any) -> list[Block]:
+    items = []
+    for r in an.estimator:
+        devs = ", ".join(f"{o} {fmt(r.get(f'maxdev_{o}'))}" for o in ("psi", "q", "s", "theta"))
+        items.append(
+            f"{r['title']}: with the estimator max |Lhat| = {fmt(r.get('ref_Lhat_max'))} "
+            f"(N or N m); removing it changes the outputs by at most {devs} (deg / m)."
+        )
+    if not items:
+        return []
+    return [
+        Heading("What the neural estimator contributes", 3),
+        Para(
+            "The adaptation (47) carries Meq^-1 (about 1/17090, 1/1.6e5, 1/1200) and the "
+            "Gaussians act only within about 0.5 rad or m of the target, so with Table 2's beta "
+            "the network hardly moves. Measured, not assumed:"
+        ),
+        Bullets(tuple(items)),
+    ]
+
+
+def _explain_pid_smc(an: Any) -> list[Block]:
+    out: list[Block] = [Heading("PID (59) and SMC (60)", 3)]
+    oc = an.outcomes.get("pid-none")
+    if oc is not None:
+        ours_mp, paper_mp, _ = _cell(an.table4, "PID (59) as printed", "Mp", "psi")
+        if oc.status == "diverged":
+            t = (f"The PID (59) as printed diverges at t = {oc.t_fail:.2f} s without any "
+                 f"disturbance ({oc.message.splitlines()[0] if oc.message else ''}), so Table "
+                 f"4's finite PID values (e.g. luff Mp = {fmt(paper_mp)} %) cannot come from "
+                 "it: the printed gains make the linearised loop unstable (spec section 5).")
+        else:
+            t = (f"The PID (59) as printed ends with status '{oc.status}'; its luff Mp is "
+                 f"{fmt(ours_mp)} % (Table 4: {fmt(paper_mp)} %).")
+        sp = [f"{m} {o} {fmt(_cell(an.table4, TABLE_STAB, m, o)[0])}"
+              for m in ("Mp", "ts", "ess") for o in ("psi", "q", "s", "theta")]
+        t += (" Our stabilised PID (a separate, named variant, not the paper's) gives: "
+              + ", ".join(sp) + ".")
+        out.append(Para(t))
+    sw = {r["run"]: r for r in an.swing}
+    s_none = sw.get("smc-none")
+    if s_none is not None:
+        mp, paper_mp, _ = _cell(an.table4, "Extended SMC", "Mp", "theta")
+        out.append(Para(
+            f"SMC swing: our theta ranges over [{fmt(s_none['theta_min'])}, "
+            f"{fmt(s_none['theta_max'])}] deg (peak |theta| = {fmt(mp)} deg). The paper is "
+            f"inconsistent here (spec item 26): Table 4 prints Mp = {fmt(paper_mp)} deg, the "
+            f"text theta_min = {fmt(s_none['paper_theta_min'])} and theta_max = "
+            f"{fmt(s_none['paper_theta_max'])} deg. The SMC is run with the working sign "
+            "-K sgn(s) (spec item 22); the printed +K sgn(s) is in the literal readings below."
+        ))
+    rows = [(r["run"], r["status"], fmt(r["theta_min"]), fmt(r["theta_max"]),
+             fmt(r["paper_theta_min"]), fmt(r["paper_theta_max"])) for r in an.swing]
+    if rows:
+        out.append(Table(("run", "status", "theta min ours", "theta max ours", "theta min text",
+                          "theta max text"), tuple(rows), caption="Swing ranges [deg]"))
+    return out
+
+
+TABLE_STAB = "stabilised PID (ours; paper column: its PID)"
+
+
+def _explain_sensitivity(an: Any) -> list[Block]:
+    if not an.sensitivity:
+        return []
+    rows = []
+    for r in an.sensitivity:
+        rows.append((r["title"], r["status"],
+                     *(fmt(r.get(f"maxdev_{o}")) for o in ("psi", "q", "s", "theta")),
+                     *(fmt(r.get(f"ess_{o}")) for o in ("psi", "q", "s", "theta"))))
+    worst = {o: max((r.get(f"maxdev_{o}", math.nan) for r in an.sensitivity
+                     if _finite(r.get(f"maxdev_{o}"))), default=math.nan)
+             for o in ("psi", "q", "s", "theta")}
+    return [
+        Heading("Sensitivity (Section 4.3)", 3),
+        Para(
+            "NFOC at alpha = 0.95 with wind and faults; the true plant changes, the controller "
+            "keeps the nominal model. Largest change of any output against the nominal plant: "
+            f"luff {fmt(worst['psi'])} deg, extension {fmt(worst['q'])} m, hoist "
+            f"{fmt(worst['s'])} m, swing {fmt(worst['theta'])} deg. The paper shows this study "
+            "only as a figure (Fig. 11), so there is no published number to compare."
+        ),
+        Table(("case", "status", "max |d psi| deg", "max |d q| m", "max |d s| m",
+               "max |d theta| deg", "ess psi", "ess q", "ess s", "ess theta"), tuple(rows),
+              caption="Sensitivity: change against the nominal plant"),
+    ]
+
+
+def _literal_key(r: dict, an: Any) -> tuple[str, str]:
+    """(what is measured, 'default -> literal' numbers) for one literal reading."""
+    rid = r["id"]
+    if rid == "lit-b2-printed":
+        return ("max |change| of psi (deg), q, s (m), theta (deg)",
+                ", ".join(fmt(r.get(f"maxdev_{o}")) for o in ("psi", "q", "s", "theta")))
+    if rid.startswith("lit-phid"):
+        return ("hoist ess [m]: ours -> literal",
+                f"{fmt(r.get('ref_ess_s'))} -> {fmt(r.get('ess_s'))}")
+    if rid.startswith("lit-eff80"):
+        ctrl = "nfoc" if rid.endswith("nfoc") else "smc"
+        lit = _row(an.faults, controller=ctrl, reading="literal Delta") or {}
+        e80 = _row(an.faults, controller=ctrl, reading="80 % efficiency") or {}
+        tail = (f"diverged at t = {e80.get('t_fail', math.nan):.2f} s"
+                if e80.get("status") == "diverged" else fmt(e80.get("Af_psi")))
+        return ("luff Af [deg]: ours -> literal", f"{fmt(lit.get('Af_psi'))} -> {tail}")
+    if rid == "lit-eq43":
+        ref = an.results.get(r["reference"])
+        ref10 = math.nan
+        if ref is not None:
+            import numpy as np
+
+            i = int(np.searchsorted(ref.t, 10.0))
+            ref10 = float(ref.x[min(i, ref.n - 1), 1]) * 180 / math.pi
+        return ("luff angle at t = 10 s [deg]: ours -> literal",
+                f"{fmt(ref10)} -> {fmt(r.get('psi_at_10s_deg'))}")
+    if rid == "lit-smc-plus":
+        return ("ess psi (deg), q, s (m): ours -> literal",
+                ", ".join(f"{fmt(r.get(f'ref_ess_{o}'))} -> {fmt(r.get(f'ess_{o}'))}"
+                          for o in ("psi", "q", "s")))
+    if rid == "lit-caputo-outer":
+        ref = an.results.get(r["reference"])
+        ref_move = math.nan
+        if ref is not None:
+            import numpy as np
+
+            ref_move = float(np.max(np.abs(ref.x[:, :5] - ref.x[0, :5])))
+        return ("max |x(t) - x(0)| over the run (SI): ours -> literal",
+                f"{fmt(ref_move)} -> {fmt(r.get('max_move'))}")
+    return ("max |change| of psi (deg), q, s (m), theta (deg)",
+            ", ".join(fmt(r.get(f"maxdev_{o}")) for o in ("psi", "q", "s", "theta")))
+
+
+def _explain_literal(an: Any) -> list[Block]:
+    if not an.literal:
+        return []
+    rows = []
+    for r in an.literal:
+        what, nums = _literal_key(r, an)
+        st = r["status"] + (f" at {r['t_fail']:.2f} s" if r["status"] == "diverged" else "")
+        rows.append((r["title"], r["id"], st, what, nums))
+    return [
+        Heading("The paper's literal readings against our resolutions", 3),
+        Para(
+            "Each row runs one literal reading of the paper (everything else at our default) "
+            "and compares it with the same run under our resolution (spec section 2, items "
+            "in brackets); the reasons for each resolution are in the specification."
+        ),
+        Table(("reading", "run", "status", "quantity", "value"), tuple(rows),
+              caption="Literal readings"),
+    ]
+
+
+def paper_report(an: Any) -> list[Block]:
+    """The blocks of ``report.md`` / ``report.html`` for one reproduction."""
+    from telecrane import __version__
+
+    counts = _status_counts(an)
+    errors = [o for o in an.outcomes.values() if o.status == "error"]
+    blocks: list[Block] = [
+        Heading("Reproduction of Tuan & Duong (2022), Section 4", 1),
+        Para(
+            "L.A. Tuan, L.V. Duong, *Neural fractional-order control of telescopic truck "
+            "cranes*, Applied Mathematical Modelling 108 (2022) 807-824. Generated by "
+            f"`telecrane reproduce` (telecrane {__version__}) from {len(an.outcomes)} runs: "
+            + ", ".join(f"{n} {s}" for s, n in sorted(counts.items()))
+            + f". Controller period Ts = {an.Ts:g} s, sampled-data scheme (zero-order hold, "
+            "RK4 plant integration). Every number below is computed from the saved time "
+            "series in `runs/`; nothing is tuned to the paper's values."
+        ),
+    ]
+    if an.quick:
+        blocks.append(Para(
+            "**Quick mode**: coarser controller period than the paper's scenario, for a first "
+            "look; numbers differ from the full run in their later digits."
+        ))
+    if errors:
+        blocks.append(Para("Runs that failed (reported, the others went on): " + "; ".join(
+            f"`{o.id}`: {o.message.splitlines()[0]}" for o in errors)))
+    blocks += comparison_blocks(an, 3)
+    blocks += comparison_blocks(an, 4)[1:]
+    blocks.append(Heading("Figures", 2))
+    for _stem, caption, png, svg in an.figures:
+        blocks.append(Figure(png, caption, svg))
+    if an.missing_figures:
+        blocks.append(Para("Figures not drawn: " + "; ".join(an.missing_figures)))
+    blocks.append(Heading("Differences from the paper, explained", 2))
+    blocks += _explain_closed_form(an)
+    blocks += _explain_settling(an)
+    blocks += _explain_wind_faults(an)
+    blocks += _explain_estimator(an)
+    blocks += _explain_pid_smc(an)
+    blocks += _explain_sensitivity(an)
+    blocks += _explain_literal(an)
+    blocks += [
+        Heading("Files", 2),
+        Bullets((
+            "`runs/<id>/timeseries.csv` (+ `.parquet`): t, the ten states, the inputs, the "
+            "sliding variables and Lhat of every run (SI units, angles in rad)",
+            "`runs/<id>/scenario.toml`, `scenario.json`: the resolved configuration (load with "
+            "`telecrane.config.load_scenario` or `telecrane simulate FILE`)",
+            "`runs/<id>/metrics.json`, `tables/run_metrics.csv`: every metric of every run",
+            "`tables/table3.csv`, `table4.csv` (+ `.md`): the tables above in long form",
+            "`tables/closed_form.csv`, `literal_readings.csv`, `sensitivity.csv`, "
+            "`estimator.csv`, `fault_readings.csv`, `swing.csv`: the numbers of the "
+            "explanations",
+            "`figures/*.png`, `*.svg`; `summary.csv`: status and wall time of every run; "
+            "`reproduce.json`: the run list with every resolved scenario",
+        )),
+    ]
+    return blocks

@@ -1,0 +1,661 @@
+"""Closed-loop simulation: the one place plant, controller and disturbances meet.
+
+Schemes (spec section 3, "Numerics")
+------------------------------------
+``mode="sampled"`` (default): a digital controller. At every sample ``t_k = k Ts`` the
+controller reads the measured state ``y_k = x(t_k) + n_k`` (sensor noise, if any) and computes
+``u_k``; ``u_k`` is held (zero-order hold) on ``[t_k, t_k + Ts)`` while the plant is integrated
+by the classical RK4 method with ``substeps`` steps of ``h = Ts / substeps``. The controller's
+internal states (weights, integrals, fractional histories) advance once per sample. The fault
+force depends on ``u`` and on the state, so it is evaluated at every RK4 stage with the held
+``u``; the wind pulse likewise at the stage times. The plant converges to the exact ZOH
+trajectory with order 4 in ``h``; the sampled loop differs from the continuous one by O(Ts).
+
+``mode="continuous"`` (integer-order controllers only, for cross-checks): the control law is
+evaluated at every RK4 stage and the controller's own states ``z`` are integrated with the
+plant as one ODE ``d[x, z]/dt = [f(t, x, u(t, x, z)), dz(t, x, z)]`` (the controller's
+``continuous_form``). NumPy only. The sliding variables and ``Lhat`` are not recorded in this
+mode (NaN): the continuous form exposes only ``u`` and ``dz``.
+
+Wind, faults and parameter changes act on the plant (``Scenario.plant``) only; the controller
+is given the nominal model (``Scenario.nominal``).
+
+Engines
+-------
+``engine="numpy"``: a plain Python loop over ``controller.step`` and the model's NumPy methods;
+the readable reference. ``engine="compiled"`` (default for the sampled mode): ONE ``@numba.njit``
+loop that calls the controller's compiled step ``cc.step_fn`` (a jitted function passed as an
+argument), the plant kernels ``generalized_force_nb`` / ``rhs_nb`` and the disturbance kernels
+``wind_force_nb`` / ``fault_force_nb`` at every RK4 stage. Both engines do the same arithmetic
+in the same order; a test shows they agree to 1e-9.
+
+Numba cannot cache a function one of whose arguments is another jitted function (the
+argument's type names that function object, which is new in every process). So for each
+controller step function a tiny module that imports it *by name* and wraps the loop body is
+generated in a cache folder (``$TELECRANE_CACHE_DIR``, else ``~/.cache/telecrane/loops``) and
+compiled with ``cache=True``; its file carries a fingerprint of the package's sources, so any
+change of telecrane rebuilds it. Without a writable folder the loop falls back to passing
+``step_fn`` as an argument (compiled once per process, about 3 s).
+
+Divergence
+----------
+A run stops with ``status="diverged"`` at the first sample whose true state is non-finite, has
+a rope length ``s <= bounds.s_min``, a swing ``|theta| > bounds.theta_max``, a luff angle
+outside ``[bounds.psi_min, bounds.psi_max]``, or whose input ``u`` is non-finite; the result
+keeps every sample before it and its message names the time, the state and its value.
+
+Determinism: the same scenario gives bit-identical results (the only random input, sensor
+noise, is drawn from ``numpy.random.default_rng(Scenario.seed)``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import hashlib
+import importlib
+import importlib.util
+import math
+import os
+import sys
+import tempfile
+import time
+from dataclasses import fields
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numba
+import numpy as np
+
+from telecrane.crane.kernels import generalized_force_nb, rhs_nb
+from telecrane.crane.model import CraneModel
+from telecrane.disturbances import ActuatorFaults, WindPulse, fault_force_nb, wind_force_nb
+from telecrane.errors import ConfigError, ModelError
+from telecrane.results import SimulationResult
+from telecrane.scenario import Scenario
+
+__all__ = ["ENGINES", "build_controller", "run_case", "simulate"]
+
+#: Engines of :func:`simulate`.
+ENGINES = ("compiled", "numpy")
+
+# divergence codes (shared by both engines)
+_OK = 0
+_NONFINITE_X = 1
+_ROPE = 2
+_THETA = 3
+_PSI_LOW = 4
+_PSI_HIGH = 5
+_NONFINITE_U = 6
+_MODEL_REJECTED = 7
+
+
+# ----------------------------------------------------------------------------- set-up
+class _Setup(NamedTuple):
+    scn: Scenario
+    plant: CraneModel
+    nominal: CraneModel
+    ctrl: Any
+    x0: np.ndarray
+    ref: np.ndarray
+    n: int
+    wind: WindPulse
+    faults: ActuatorFaults
+    noise: np.ndarray  # (n, 10) or (1, 10) zeros when inactive
+    use_noise: bool
+
+
+def build_controller(
+    cfg: Any, plant: CraneModel | None = None, wind: Any = None, faults: Any = None,
+    limits: Any = None,
+) -> Any:  # fmt: skip
+    """The controller object (``init/step/compile/continuous_form``) that a config describes.
+
+    The oracle ``foc`` is given the true plant and disturbances (``with_truth``); every other
+    controller knows only the nominal model it is handed in ``init``/``compile``. ``limits``
+    (an ``ActuatorLimits``) wraps the controller's output (``with_limits``).
+    """
+    from telecrane.controllers import controller_from_config, with_limits
+
+    ctrl = controller_from_config(cfg)
+    if hasattr(ctrl, "with_truth"):
+        ctrl = ctrl.with_truth(plant=plant, wind=wind, faults=faults)
+    return with_limits(ctrl, limits)
+
+
+def _setup(scn: Scenario) -> _Setup:
+    plant = CraneModel(params=scn.plant, options=scn.model_options)
+    nominal = CraneModel(params=scn.nominal, options=scn.model_options)
+    x0 = scn.resolved_x0()
+    ref = scn.resolved_ref()
+    plant._check_x(x0)  # clear ModelError for a bad initial state
+    n = scn.n_steps
+    wind = scn.wind if scn.wind is not None else WindPulse.none()
+    faults = (scn.faults if scn.faults is not None else ActuatorFaults.none()).for_model(plant)
+    ctrl = build_controller(scn.controller, plant, wind, faults, scn.limits)
+    std = scn.sensor_noise.std
+    if np.any(std > 0):
+        rng = np.random.default_rng(scn.seed)
+        noise = rng.standard_normal((n, 10)) * std
+        use_noise = True
+    else:
+        noise = np.zeros((1, 10))
+        use_noise = False
+    return _Setup(scn, plant, nominal, ctrl, x0, ref, n, wind, faults, noise, use_noise)
+
+
+def _message(code: int, t: float, x: np.ndarray, u: np.ndarray | None, bounds, extra="") -> str:
+    names = ("phi", "psi", "q", "s", "theta", "phi_dot", "psi_dot", "q_dot", "s_dot", "theta_dot")
+    if code == _NONFINITE_X:
+        bad = [f"{names[i]} = {x[i]!r}" for i in range(10) if not math.isfinite(x[i])]
+        return f"diverged at t = {t:.6g} s: non-finite state ({', '.join(bad)})"
+    if code == _ROPE:
+        return (
+            f"diverged at t = {t:.6g} s: rope length s = {x[3]:.6g} m <= {bounds.s_min:g} m "
+            "(the rope went through zero)"
+        )
+    if code == _THETA:
+        return (
+            f"diverged at t = {t:.6g} s: swing theta = {x[4]:.6g} rad "
+            f"({math.degrees(x[4]):.4g} deg) beyond the bound |theta| <= "
+            f"{bounds.theta_max:.6g} rad"
+        )
+    if code in (_PSI_LOW, _PSI_HIGH):
+        return (
+            f"diverged at t = {t:.6g} s: luff psi = {x[1]:.6g} rad ({math.degrees(x[1]):.4g} "
+            f"deg) outside [{bounds.psi_min:.6g}, {bounds.psi_max:.6g}] rad"
+        )
+    if code == _NONFINITE_U:
+        return f"diverged at t = {t:.6g} s: the controller returned a non-finite input u = {u}"
+    if code == _MODEL_REJECTED:
+        return f"diverged at t = {t:.6g} s: the plant model rejected a state ({extra})"
+    return "ok"
+
+
+def _check_np(x: np.ndarray, b) -> int:
+    if not np.all(np.isfinite(x)):
+        return _NONFINITE_X
+    if not x[3] > b.s_min:
+        return _ROPE
+    if abs(x[4]) > b.theta_max:
+        return _THETA
+    if x[1] < b.psi_min:
+        return _PSI_LOW
+    if x[1] > b.psi_max:
+        return _PSI_HIGH
+    return _OK
+
+
+# ----------------------------------------------------------------------------- NumPy engine
+def _f_np(model: CraneModel, wind: WindPulse, faults: ActuatorFaults, t: float, x, u):
+    """dx/dt of the disturbed plant under the input u (NumPy reference path)."""
+    q, dq = x[:5], x[5:]
+    Q = model.generalized_force(q, dq, u, wind=wind.forces(t), fault=faults.force(t, q, dq, u))
+    out = np.empty(10)
+    out[:5] = dq
+    out[5:] = model.accelerations(q, dq, Q)
+    return out
+
+
+def _rk4_np(f, t: float, x: np.ndarray, h: float) -> np.ndarray:
+    """One classical RK4 step (the same operation order as the compiled kernel)."""
+    hh = 0.5 * h
+    k1 = f(t, x)
+    k2 = f(t + hh, x + hh * k1)
+    k3 = f(t + hh, x + hh * k2)
+    k4 = f(t + h, x + h * k3)
+    return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+def _alloc(n: int):
+    return (
+        np.zeros(n),
+        np.zeros((n, 10)),
+        np.zeros((n, 3)),
+        np.full((n, 6), np.nan),
+    )
+
+
+def _run_sampled_numpy(st: _Setup):
+    scn = st.scn
+    Ts, m = scn.Ts, scn.substeps
+    h = Ts / m
+    b = scn.bounds
+    t_out, x_out, u_out, info_out = _alloc(st.n)
+    state = st.ctrl.init(st.nominal, st.ref, st.x0, Ts, st.n)
+    x = st.x0.copy()
+    code, k_fail, extra = _OK, st.n, ""
+    for k in range(st.n):
+        t = k * Ts
+        code = _check_np(x, b)
+        if code:
+            k_fail = k
+            break
+        y = x + st.noise[k] if st.use_noise else x
+        state, u, info = st.ctrl.step(state, k, t, y)
+        u = np.asarray(u, dtype=float)
+        if not np.all(np.isfinite(u)):
+            code, k_fail = _NONFINITE_U, k
+            break
+        t_out[k] = t
+        x_out[k] = x
+        u_out[k] = u
+        info_out[k] = info
+        if k == st.n - 1:
+            break
+
+        def f(tt, xx, u=u):
+            return _f_np(st.plant, st.wind, st.faults, tt, xx, u)
+
+        try:
+            for j in range(m):
+                x = _rk4_np(f, t + j * h, x, h)
+        except ModelError as exc:
+            code, k_fail, extra = _MODEL_REJECTED, k + 1, str(exc)
+            break
+    return t_out, x_out, u_out, info_out, code, k_fail, x, extra
+
+
+# ----------------------------------------------------------------------------- compiled engine
+@numba.njit(cache=True)
+def _plant_f_nb(p, pw, pf, t, x, u, wind, fault, Q, out):
+    """dx/dt of the disturbed plant into ``out`` (10,); work arrays wind, fault (3,), Q (5,)."""
+    wind_force_nb(pw, t, wind)
+    fault_force_nb(pf, t, x[:5], x[5:], u, fault)
+    generalized_force_nb(p, x[:5], x[5:], u, wind, fault, Q)
+    rhs_nb(p, x, Q, out)
+
+
+@numba.njit(cache=True)
+def _rk4_nb(p, pw, pf, t, x, u, h, k1, k2, k3, k4, xs, wind, fault, Q):
+    """One RK4 step of the disturbed plant with the held input u; x is updated in place."""
+    hh = 0.5 * h
+    _plant_f_nb(p, pw, pf, t, x, u, wind, fault, Q, k1)
+    for i in range(10):
+        xs[i] = x[i] + hh * k1[i]
+    _plant_f_nb(p, pw, pf, t + hh, xs, u, wind, fault, Q, k2)
+    for i in range(10):
+        xs[i] = x[i] + hh * k2[i]
+    _plant_f_nb(p, pw, pf, t + hh, xs, u, wind, fault, Q, k3)
+    for i in range(10):
+        xs[i] = x[i] + h * k3[i]
+    _plant_f_nb(p, pw, pf, t + h, xs, u, wind, fault, Q, k4)
+    h6 = h / 6.0
+    for i in range(10):
+        x[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+
+@numba.njit(cache=True)
+def _check_nb(x, bounds):
+    for i in range(10):
+        if not math.isfinite(x[i]):
+            return 1
+    if not x[3] > bounds[3]:
+        return 2
+    if abs(x[4]) > bounds[0]:
+        return 3
+    if x[1] < bounds[1]:
+        return 4
+    if x[1] > bounds[2]:
+        return 5
+    return 0
+
+
+@numba.njit(inline="always")
+def _sampled_loop_body(
+    step_fn, cparams, cstate, p, pw, pf, x0, Ts, substeps, n, noise, use_noise, bounds,
+    t_out, x_out, u_out, info_out, x_last,
+):  # fmt: skip
+    """The fused sampled-data loop; returns (code, k_fail). Outputs are written in place.
+
+    Inlined into the cached per-controller loops of :func:`_compiled_loop` (and into the
+    uncached fallback :func:`_sampled_loop_nb`).
+    """
+    x = x0.copy()
+    y = np.empty(10)
+    u = np.zeros(3)
+    info = np.zeros(6)
+    k1 = np.empty(10)
+    k2 = np.empty(10)
+    k3 = np.empty(10)
+    k4 = np.empty(10)
+    xs = np.empty(10)
+    wind = np.empty(3)
+    fault = np.empty(3)
+    Q = np.empty(5)
+    h = Ts / substeps
+    code = 0
+    k_fail = n
+    for k in range(n):
+        t = k * Ts
+        code = _check_nb(x, bounds)
+        if code != 0:
+            k_fail = k
+            break
+        if use_noise:
+            for i in range(10):
+                y[i] = x[i] + noise[k, i]
+        else:
+            for i in range(10):
+                y[i] = x[i]
+        step_fn(cparams, cstate, k, t, y, u, info)
+        if not (math.isfinite(u[0]) and math.isfinite(u[1]) and math.isfinite(u[2])):
+            code = 6
+            k_fail = k
+            break
+        t_out[k] = t
+        for i in range(10):
+            x_out[k, i] = x[i]
+        for i in range(3):
+            u_out[k, i] = u[i]
+        for i in range(6):
+            info_out[k, i] = info[i]
+        if k == n - 1:
+            break
+        for j in range(substeps):
+            _rk4_nb(p, pw, pf, t + j * h, x, u, h, k1, k2, k3, k4, xs, wind, fault, Q)
+    for i in range(10):
+        x_last[i] = x[i]
+    return code, k_fail
+
+
+# Not cache=True: a jitted-function argument makes the signature process-specific (its type
+# names the function object), so numba would write a new cache entry on every run instead of
+# reusing one. This is the fallback for step functions that are not module-level names.
+@numba.njit
+def _sampled_loop_nb(
+    step_fn, cparams, cstate, p, pw, pf, x0, Ts, substeps, n, noise, use_noise, bounds,
+    t_out, x_out, u_out, info_out, x_last,
+):  # fmt: skip
+    """The fused loop with the controller's step function as an argument (uncached)."""
+    return _sampled_loop_body(
+        step_fn, cparams, cstate, p, pw, pf, x0, Ts, substeps, n, noise, use_noise, bounds,
+        t_out, x_out, u_out, info_out, x_last,
+    )  # fmt: skip
+
+
+_LOOP_TEMPLATE = '''"""Generated by telecrane.simulate: the fused loop for {module}.{name}. Do not edit.
+
+telecrane source fingerprint: {fingerprint}
+"""
+import numba
+
+from telecrane.simulate import _sampled_loop_body
+from {module} import {name} as step_fn
+
+
+@numba.njit(cache=True)
+def loop(
+    cparams, cstate, p, pw, pf, x0, Ts, substeps, n, noise, use_noise, bounds,
+    t_out, x_out, u_out, info_out, x_last,
+):
+    return _sampled_loop_body(
+        step_fn, cparams, cstate, p, pw, pf, x0, Ts, substeps, n, noise, use_noise, bounds,
+        t_out, x_out, u_out, info_out, x_last,
+    )
+'''
+
+_LOOPS: dict[tuple[str, str], Any] = {}
+
+
+@functools.lru_cache(maxsize=1)
+def _source_fingerprint() -> str:
+    """Hash of every telecrane source file: a generated loop is rebuilt when any changes.
+
+    Numba's cache tracks only the file of the cached function, not the functions it calls;
+    putting this fingerprint into the generated file makes any change of the package (the
+    controller's step, the plant kernels, this module) invalidate the cached loop.
+    """
+    import telecrane
+
+    root = Path(telecrane.__file__).parent
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        digest.update(str(path.relative_to(root)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def _loop_dir() -> Path | None:
+    env = os.environ.get("TELECRANE_CACHE_DIR")
+    if env:
+        candidates = [Path(env)]
+    else:
+        xdg = os.environ.get("XDG_CACHE_HOME")
+        home = Path(xdg) if xdg else Path.home() / ".cache"
+        candidates = [home / "telecrane" / "loops", Path(tempfile.gettempdir()) / "telecrane-loops"]
+    for c in candidates:
+        try:
+            c.mkdir(parents=True, exist_ok=True)
+            probe = c / f".probe-{os.getpid()}"
+            probe.write_text("")
+            probe.unlink()
+            return c
+        except OSError:
+            continue
+    return None
+
+
+def _compiled_loop(step_fn: Any):
+    """A cached fused loop specialised to ``step_fn``, or None (use the uncached fallback).
+
+    Numba caches a jitted function that calls another by its *global name*, so for a
+    module-level step function a tiny module importing it by name is generated (under
+    ``$TELECRANE_CACHE_DIR``, else ``~/.cache/telecrane/loops``) and its loop compiled with
+    ``cache=True``: later processes load it in a fraction of a second instead of compiling the
+    fused loop again (about 2-3 s).
+    """
+    py = getattr(step_fn, "py_func", None)
+    module = getattr(py, "__module__", None)
+    name = getattr(py, "__name__", None)
+    if module is None or name is None or "<" in name:
+        return None
+    key = (module, name)
+    if key in _LOOPS:
+        return _LOOPS[key]
+    try:
+        mod_obj = importlib.import_module(module)
+    except ImportError:
+        return None
+    if getattr(mod_obj, name, None) is not step_fn:
+        return None
+    directory = _loop_dir()
+    if directory is None:
+        return None
+    fp = _source_fingerprint()
+    text = _LOOP_TEMPLATE.format(module=module, name=name, fingerprint=fp)
+    fname = f"loop_{module.replace('.', '_')}__{name}_{fp}.py"
+    path = directory / fname
+    try:
+        if not path.exists() or path.read_text() != text:
+            tmp = directory / f".{fname}.{os.getpid()}.tmp"
+            tmp.write_text(text)
+            os.replace(tmp, path)
+        mod_name = f"_telecrane_loop_{module.replace('.', '_')}__{name}_{fp}"
+        spec = importlib.util.spec_from_file_location(mod_name, path)
+        if spec is None or spec.loader is None:
+            return None
+        gen = importlib.util.module_from_spec(spec)
+        sys.modules[mod_name] = gen
+        spec.loader.exec_module(gen)
+    except OSError:
+        return None
+    _LOOPS[key] = gen.loop
+    return gen.loop
+
+
+def _run_sampled_compiled(st: _Setup):
+    scn = st.scn
+    cc = st.ctrl.compile(st.nominal, st.ref, st.x0, scn.Ts, st.n)
+    t_out, x_out, u_out, info_out = _alloc(st.n)
+    x_last = np.empty(10)
+    loop = _compiled_loop(cc.step_fn)
+    args = (
+        cc.params,
+        cc.state,
+        st.plant.packed,
+        st.wind.packed,
+        st.faults.packed,
+        st.x0.copy(),
+        float(scn.Ts),
+        int(scn.substeps),
+        int(st.n),
+        st.noise,
+        bool(st.use_noise),
+        scn.bounds.packed,
+        t_out,
+        x_out,
+        u_out,
+        info_out,
+        x_last,
+    )
+    if loop is not None:
+        code, k_fail = loop(*args)
+    else:
+        code, k_fail = _sampled_loop_nb(cc.step_fn, *args)
+    return t_out, x_out, u_out, info_out, int(code), int(k_fail), x_last, ""
+
+
+# ----------------------------------------------------------------------------- continuous mode
+def _run_continuous(st: _Setup):
+    scn = st.scn
+    form = st.ctrl.continuous_form(st.nominal, st.ref, st.x0)
+    Ts, m = scn.Ts, scn.substeps
+    h = Ts / m
+    b = scn.bounds
+    nz = int(np.asarray(form.z0).size)
+    t_out, x_out, u_out, info_out = _alloc(st.n)
+    X = np.concatenate([st.x0, np.asarray(form.z0, dtype=float).ravel()])
+    code, k_fail, extra = _OK, st.n, ""
+    noise = st.noise
+
+    for k in range(st.n):
+        t = k * Ts
+        x = X[:10]
+        code = _check_np(x, b)
+        if code:
+            k_fail = k
+            break
+        dn = noise[k] if st.use_noise else 0.0
+        u = np.asarray(form.u_fn(t, x + dn, X[10:]), dtype=float)
+        if not np.all(np.isfinite(u)):
+            code, k_fail = _NONFINITE_U, k
+            break
+        t_out[k] = t
+        x_out[k] = x
+        u_out[k] = u
+        if k == st.n - 1:
+            break
+
+        def F(tt, XX, dn=dn):
+            xx, zz = XX[:10], XX[10:]
+            y = xx + dn
+            uu = np.asarray(form.u_fn(tt, y, zz), dtype=float)
+            out = np.empty(10 + nz)
+            out[:10] = _f_np(st.plant, st.wind, st.faults, tt, xx, uu)
+            if nz:
+                out[10:] = form.dz_fn(tt, y, zz)
+            return out
+
+        try:
+            for j in range(m):
+                X = _rk4_np(F, t + j * h, X, h)
+        except ModelError as exc:
+            code, k_fail, extra = _MODEL_REJECTED, k + 1, str(exc)
+            break
+    return t_out, x_out, u_out, info_out, code, k_fail, X[:10].copy(), extra
+
+
+# ----------------------------------------------------------------------------- public API
+def simulate(scn: Scenario, engine: str | None = None) -> SimulationResult:
+    """Run one closed-loop scenario and return its labelled result.
+
+    Parameters
+    ----------
+    scn : Scenario
+        The fully resolved run (:func:`telecrane.scenario.paper_scenario` builds the paper's).
+    engine : {"compiled", "numpy"} or None
+        ``"compiled"``: the fused numba loop (sampled mode only). ``"numpy"``: the readable
+        reference loop. None (default): ``"compiled"`` for ``mode="sampled"``, ``"numpy"`` for
+        ``mode="continuous"`` (the only engine of that mode).
+
+    Returns
+    -------
+    SimulationResult
+        ``status="diverged"`` (not an exception) if a divergence check tripped; the samples
+        before it are kept and ``message`` names the time and the state.
+    """
+    if not isinstance(scn, Scenario):
+        raise ConfigError(
+            f"simulate: expected a telecrane.scenario.Scenario, got {type(scn).__name__}; build "
+            "one with paper_scenario(...) or Scenario.from_dict(...)."
+        )
+    if engine is None:
+        engine = "compiled" if scn.mode == "sampled" else "numpy"
+    if engine not in ENGINES:
+        raise ConfigError(f"simulate: engine expected one of {list(ENGINES)}, got {engine!r}.")
+    if scn.mode == "continuous" and engine == "compiled":
+        raise ConfigError(
+            "simulate: the continuous mode runs on the NumPy engine only (the controllers' "
+            "continuous forms are NumPy functions); pass engine='numpy' or engine=None."
+        )
+    st = _setup(scn)
+    t0 = time.perf_counter()
+    if scn.mode == "continuous":
+        out = _run_continuous(st)
+    elif engine == "numpy":
+        out = _run_sampled_numpy(st)
+    else:
+        out = _run_sampled_compiled(st)
+    wall = time.perf_counter() - t0
+    t_out, x_out, u_out, info_out, code, k_fail, x_fail, extra = out
+    if code == _OK:
+        status, message, t_fail, keep = "ok", f"reached t_end = {scn.t_end:g} s", math.nan, st.n
+    else:
+        t_fail = k_fail * scn.Ts
+        keep = k_fail
+        u_bad = None
+        if code == _NONFINITE_U:
+            u_bad = "non-finite"
+        status = "diverged"
+        message = _message(code, t_fail, np.asarray(x_fail), u_bad, scn.bounds, extra)
+    return SimulationResult(
+        t=t_out[:keep].copy(),
+        x=x_out[:keep].copy(),
+        u=u_out[:keep].copy(),
+        ref=st.ref,
+        e=info_out[:keep, :3].copy(),
+        Lhat=info_out[:keep, 3:].copy(),
+        status=status,
+        message=message,
+        t_fail=t_fail,
+        scenario=scn.to_dict(),
+        engine=engine,
+        mode=scn.mode,
+        wall_time=wall,
+    )
+
+
+def run_case(config: dict, seed: int) -> dict:
+    """Run one scenario given as a dict and return a flat dict of its metrics. Pure.
+
+    Builds the scenario with :meth:`Scenario.from_dict` (strict), sets its sensor-noise seed,
+    runs it on the compiled engine (NumPy for the continuous mode) and returns
+    :func:`telecrane.metrics.summary` (``Mp_psi``, ``ts_q``, ``ess_s``, ``iae_theta``, ...; NaN
+    for a diverged run) plus ``status``, ``message``, ``t_fail`` (NaN when ok), ``wall_time`` [s]
+    and ``seed``. The sweep helper maps this function over draws.
+    """
+    from telecrane.metrics import summary
+
+    scn = Scenario.from_dict(config)
+    scn = dataclasses.replace(scn, seed=int(seed))
+    t0 = time.perf_counter()
+    res = simulate(scn)
+    wall = time.perf_counter() - t0
+    out: dict[str, Any] = dict(summary(res))
+    out["status"] = res.status
+    out["message"] = res.message
+    out["t_fail"] = float(res.t_fail)
+    out["wall_time"] = wall
+    out["seed"] = int(seed)
+    return out

@@ -1,0 +1,343 @@
+"""Summaries, sensitivity analysis and figures of a sweep's result table.
+
+The table (``results.parquet``) has one row per draw and controller with the columns
+``run_id, draw, controller, seed``, one column per uncertain input (named by its path, holding
+the value the run used), one column per metric, and ``status, message, t_fail, wall_time``.
+Every function here reads that table only.
+
+Conventions: a run *fails* when its status is not ``"ok"`` (``"diverged"`` from the simulator,
+``"error"`` when the run function raised). Statistics of metrics use the ``ok`` runs only and
+say how many they used. For every metric a *larger value is worse* (true of overshoot, settling
+time, steady-state error, deviations, IAE, effort and chattering); "worst case" means largest.
+An infinite value is a real outcome (a settling time of ``inf``: the output never stayed in its
+band) and is kept: it counts in quantiles, maxima and ranks (Spearman), and figures, which
+cannot draw it, say how many such runs they leave out. NaN means "no value" and is dropped.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+__all__ = [
+    "failure_rates",
+    "paired_comparison",
+    "plot_distributions",
+    "plot_failure_rates",
+    "plot_sensitivity",
+    "plot_worst_cases",
+    "sensitivity",
+    "summary",
+    "wilson_interval",
+    "worst_cases",
+]
+
+
+def _ok(df: pd.DataFrame) -> pd.DataFrame:
+    return df[df["status"] == "ok"]
+
+
+def _controllers(df: pd.DataFrame) -> list[str]:
+    return list(dict.fromkeys(df["controller"]))
+
+
+def wilson_interval(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """Wilson score interval for a binomial proportion ``k / n`` (95 % by default).
+
+    Returns ``(nan, nan)`` for ``n = 0``.
+    """
+    if n == 0:
+        return (math.nan, math.nan)
+    p = k / n
+    den = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def failure_rates(df: pd.DataFrame) -> pd.DataFrame:
+    """Per controller: runs, failures (status != "ok"), rate, its 95 % Wilson interval, and the
+    count of each status."""
+    rows = []
+    for c in _controllers(df):
+        sub = df[df["controller"] == c]
+        n, k = len(sub), int((sub["status"] != "ok").sum())
+        lo, hi = wilson_interval(k, n)
+        row = {"controller": c, "runs": n, "failures": k, "rate": k / n if n else math.nan}
+        row.update({"rate_low95": lo, "rate_high95": hi})
+        for s, cnt in sub["status"].value_counts().items():
+            row[f"n_{s}"] = int(cnt)
+        rows.append(row)
+    out = pd.DataFrame(rows)
+    counts = [c for c in out.columns if c.startswith("n_")]
+    out[counts] = out[counts].fillna(0).astype(int)
+    return out
+
+
+def summary(df: pd.DataFrame, metrics: Sequence[str]) -> pd.DataFrame:
+    """Per controller and metric over the ok runs: n (valued runs), n_inf, mean, std, median,
+    p95, max and the draw of the maximum."""
+    rows = []
+    for c in _controllers(df):
+        sub = _ok(df[df["controller"] == c])
+        for m in metrics:
+            v = sub[m].to_numpy(dtype=float)
+            fin = ~np.isnan(v)
+            row = {"controller": c, "metric": m, "n": int(fin.sum())}
+            row["n_inf"] = int(np.isinf(v).sum())
+            if fin.any():
+                vv = v[fin]
+                with np.errstate(invalid="ignore"):
+                    std = float(vv.std(ddof=1)) if len(vv) > 1 else math.nan
+                # linear interpolation between order statistics, except when an infinite
+                # value is present (inf - inf): then the order statistic itself (inverted CDF)
+                how = "linear" if np.all(np.isfinite(vv)) else "inverted_cdf"
+                row.update(
+                    mean=float(vv.mean()),
+                    std=std,
+                    median=float(np.quantile(vv, 0.5, method=how)),
+                    p95=float(np.quantile(vv, 0.95, method=how)),
+                    max=float(vv.max()),
+                    worst_draw=int(sub["draw"].to_numpy()[fin][np.argmax(vv)]),
+                )
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def worst_cases(
+    df: pd.DataFrame, metrics: Sequence[str], inputs: Sequence[str] = (), k: int = 5
+) -> pd.DataFrame:
+    """The ``k`` largest values of each metric per controller (ok runs), with their inputs.
+
+    Failed runs are listed separately by :func:`failure_rates`; they have no metrics.
+    """
+    inputs = list(inputs)
+    parts = []
+    for c in _controllers(df):
+        sub = _ok(df[df["controller"] == c])
+        for m in metrics:
+            top = sub[~np.isnan(sub[m].to_numpy(dtype=float))].nlargest(k, m)
+            t = top[["controller", "draw", "seed", *inputs]].copy()
+            t.insert(1, "metric", m)
+            t.insert(2, "value", top[m].to_numpy())
+            t.insert(3, "rank", np.arange(1, len(t) + 1))
+            parts.append(t)
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+
+
+def sensitivity(df: pd.DataFrame, inputs: Sequence[str], metrics: Sequence[str]) -> pd.DataFrame:
+    """Spearman rank correlation of every metric with every uncertain input, per controller.
+
+    Uses ``scipy.stats.spearmanr`` over the ok runs with finite metric values; ``rho`` is in
+    [-1, 1] (sign: the metric grows with the input when positive), ``p_value`` tests rho = 0.
+    Non-numeric inputs (a ``choice`` of strings) are skipped; a constant column gives NaN.
+    """
+    from scipy import stats
+
+    rows = []
+    num_inputs = [i for i in inputs if pd.api.types.is_numeric_dtype(df[i])]
+    for c in _controllers(df):
+        sub = _ok(df[df["controller"] == c])
+        for m in metrics:
+            y = sub[m].to_numpy(dtype=float)
+            fin = ~np.isnan(y)
+            for i in num_inputs:
+                x = sub[i].to_numpy(dtype=float)
+                n = int(fin.sum())
+                rho = p = math.nan
+                if n >= 3 and np.ptp(x[fin]) > 0 and len(np.unique(y[fin])) > 1:
+                    with warnings.catch_warnings():
+                        warnings.simplefilter("ignore")
+                        res = stats.spearmanr(x[fin], y[fin])
+                    rho, p = float(res.statistic), float(res.pvalue)
+                rows.append(
+                    {"controller": c, "metric": m, "input": i, "rho": rho, "p_value": p, "n": n}
+                )
+    return pd.DataFrame(rows, columns=["controller", "metric", "input", "rho", "p_value", "n"])
+
+
+def paired_comparison(df: pd.DataFrame, metrics: Sequence[str]) -> pd.DataFrame:
+    """Each controller against the first one, draw by draw (the sweep is paired).
+
+    Per other controller and metric, over the draws where both runs are ok: ``n_pairs``, the
+    median of ``other - reference``, and ``frac_better``, the fraction of draws where the other
+    controller's value is smaller (better). ``only_ref_failed`` / ``only_other_failed`` count
+    draws where exactly one of the two failed.
+    """
+    ctrls = _controllers(df)
+    if len(ctrls) < 2:
+        return pd.DataFrame()
+    ref = ctrls[0]
+    piv = df.set_index(["draw", "controller"])
+    rows = []
+    for other in ctrls[1:]:
+        a = piv.xs(ref, level="controller")
+        b = piv.xs(other, level="controller")
+        a, b = a.align(b, join="inner", axis=0)
+        ok_a, ok_b = a["status"] == "ok", b["status"] == "ok"
+        both = ok_a & ok_b
+        for m in metrics:
+            d = (b.loc[both, m] - a.loc[both, m]).to_numpy(dtype=float)
+            d = d[~np.isnan(d)]
+            rows.append(
+                {
+                    "reference": ref,
+                    "other": other,
+                    "metric": m,
+                    "n_pairs": len(d),
+                    "median_diff": float(np.median(d)) if len(d) else math.nan,
+                    "frac_better": float((d < 0).mean()) if len(d) else math.nan,
+                    "only_ref_failed": int((~ok_a & ok_b).sum()),
+                    "only_other_failed": int((ok_a & ~ok_b).sum()),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+# ------------------------------------------------------------------------------ figures
+def _plt():
+    import matplotlib
+
+    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "cairo"):
+        import os
+
+        if not os.environ.get("DISPLAY"):
+            matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _grid(n: int) -> tuple[int, int]:
+    cols = min(4, max(1, n))
+    return math.ceil(n / cols), cols
+
+
+def plot_distributions(df: pd.DataFrame, metrics: Sequence[str], path: str | Path) -> Path:
+    """Box plots (with every run as a point) of each metric per controller, ok runs only."""
+    plt = _plt()
+    ctrls = _controllers(df)
+    nr, nc = _grid(len(metrics))
+    fig, axes = plt.subplots(nr, nc, figsize=(3.6 * nc, 2.9 * nr), squeeze=False)
+    rng = np.random.default_rng(0)  # jitter of the points only
+    for ax, m in zip(axes.flat, metrics, strict=False):
+        data = []
+        n_inf = 0
+        for c in ctrls:
+            v = _ok(df[df["controller"] == c])[m].to_numpy(dtype=float)
+            n_inf += int(np.isinf(v).sum())
+            data.append(v[np.isfinite(v)])
+        ax.boxplot(data, tick_labels=ctrls, showfliers=False)
+        for j, v in enumerate(data):
+            ax.plot(1 + j + rng.uniform(-0.15, 0.15, len(v)), v, ".", ms=3, alpha=0.5)
+        ax.set_title(m + (f"  (+{n_inf} inf, not drawn)" if n_inf else ""), fontsize=9)
+        allv = np.concatenate([v for v in data if len(v)]) if any(len(v) for v in data) else []
+        if len(allv) and np.all(allv > 0) and allv.max() / allv.min() > 100:
+            ax.set_yscale("log")
+        ax.tick_params(labelsize=7)
+    for ax in list(axes.flat)[len(metrics) :]:
+        ax.set_visible(False)
+    fig.suptitle("Metric distributions per controller (ok runs)", fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_failure_rates(df: pd.DataFrame, path: str | Path) -> Path:
+    """Failure rate per controller with its 95 % Wilson interval."""
+    plt = _plt()
+    fr = failure_rates(df)
+    fig, ax = plt.subplots(figsize=(1.6 + 1.2 * len(fr), 3.0))
+    x = np.arange(len(fr))
+    rate = fr["rate"].to_numpy(float)
+    err = np.clip(np.vstack([rate - fr["rate_low95"], fr["rate_high95"] - rate]), 0.0, None)
+    ax.bar(x, 100 * rate, color="C3", alpha=0.7)
+    ax.errorbar(x, 100 * rate, yerr=100 * err, fmt="none", ecolor="k", capsize=4)
+    for xi, (k, n) in enumerate(zip(fr["failures"], fr["runs"], strict=True)):
+        ax.text(xi, 100 * rate[xi], f"{k}/{n}", ha="center", va="bottom", fontsize=8)
+    ax.set_xticks(x, fr["controller"])
+    ax.set_ylabel("failed runs [%] (95 % Wilson CI)")
+    ax.set_ylim(0, max(5.0, 110 * float(np.nanmax(fr["rate_high95"]))))
+    ax.set_title("Failure rate (status != ok)", fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_worst_cases(df: pd.DataFrame, metrics: Sequence[str], path: str | Path) -> Path:
+    """Exceedance curves P(metric > v) per controller; the worst draw of each is labelled."""
+    plt = _plt()
+    ctrls = _controllers(df)
+    nr, nc = _grid(len(metrics))
+    fig, axes = plt.subplots(nr, nc, figsize=(3.6 * nc, 2.9 * nr), squeeze=False)
+    for ax, m in zip(axes.flat, metrics, strict=False):
+        n_inf = 0
+        for j, c in enumerate(ctrls):
+            sub = _ok(df[df["controller"] == c])
+            v = sub[m].to_numpy(dtype=float)
+            d = sub["draw"].to_numpy()
+            v, d = v[~np.isnan(v)], d[~np.isnan(v)]
+            n = len(v)
+            n_inf += int(np.isinf(v).sum())
+            fin = np.isfinite(v)
+            v, d = v[fin], d[fin]
+            if not len(v):
+                continue
+            order = np.argsort(v)
+            v, d = v[order], d[order]
+            # P(metric >= v_i) over all valued runs (inf counts as exceeding every v)
+            exc = 1.0 - np.arange(len(v)) / n
+            ax.step(v, exc, where="post", color=f"C{j}", label=c)
+            ax.annotate(f"#{d[-1]}", (v[-1], exc[-1]), fontsize=7, color=f"C{j}")
+        ax.set_yscale("log")
+        ax.set_title(m + (f"  (+{n_inf} inf)" if n_inf else ""), fontsize=9)
+        ax.set_ylabel("P(metric >= v)", fontsize=7)
+        ax.tick_params(labelsize=7)
+    for ax in list(axes.flat)[len(metrics) :]:
+        ax.set_visible(False)
+    axes.flat[0].legend(fontsize=7)
+    fig.suptitle("Worst cases: exceedance per controller (#: worst draw)", fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_sensitivity(sens: pd.DataFrame, path: str | Path) -> Path:
+    """Heat maps of Spearman's rho (inputs x metrics), one panel per controller."""
+    plt = _plt()
+    ctrls = list(dict.fromkeys(sens["controller"]))
+    inputs = list(dict.fromkeys(sens["input"]))
+    metrics = list(dict.fromkeys(sens["metric"]))
+    fig, axes = plt.subplots(
+        1,
+        len(ctrls),
+        figsize=(1.5 + 0.55 * len(metrics) * len(ctrls), 1.4 + 0.4 * len(inputs)),
+        squeeze=False,
+    )
+    im = None
+    for ax, c in zip(axes.flat, ctrls, strict=True):
+        sub = sens[sens["controller"] == c].pivot(index="input", columns="metric", values="rho")
+        sub = sub.reindex(index=inputs, columns=metrics)
+        im = ax.imshow(sub.to_numpy(float), cmap="RdBu_r", vmin=-1, vmax=1, aspect="auto")
+        ax.set_xticks(range(len(metrics)), metrics, rotation=70, fontsize=7)
+        ax.set_yticks(range(len(inputs)), inputs if ax is axes.flat[0] else [], fontsize=7)
+        for (i, j), r in np.ndenumerate(sub.to_numpy(float)):
+            if np.isfinite(r):
+                ax.text(j, i, f"{r:.2f}", ha="center", va="center", fontsize=6)
+        ax.set_title(c, fontsize=9)
+    if im is not None:
+        fig.colorbar(im, ax=list(axes.flat), shrink=0.8, label="Spearman rho")
+    fig.suptitle("Sensitivity: rank correlation of each metric with each input", fontsize=10)
+    return _save(fig, path)
+
+
+def _save(fig, path: str | Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path

@@ -1,0 +1,98 @@
+"""Shared fixtures of the controller tests: the nominal model, the paper's x0/target, and
+synthetic smooth state trajectories (no simulator needed)."""
+
+from __future__ import annotations
+
+import types
+
+import numba
+import numpy as np
+import pytest
+
+from telecrane.crane import CraneModel
+from telecrane.crane.scenario import initial_state, target
+
+TS = 1e-3
+
+
+@pytest.fixture(scope="session")
+def model() -> CraneModel:
+    return CraneModel()
+
+
+@pytest.fixture(scope="session")
+def x0(model) -> np.ndarray:
+    return np.asarray(initial_state(model.params), dtype=float)
+
+
+@pytest.fixture(scope="session")
+def ref(model) -> np.ndarray:
+    return np.asarray(target(model.params), dtype=float)
+
+
+def smooth_trajectory(ref: np.ndarray, n: int, Ts: float = TS, scale: float = 1.0) -> np.ndarray:
+    """States (n, 10) oscillating around the target with consistent rates.
+
+    ``q_i(t) = qd_i + A_i sin(w_i t + p_i)``, ``dq_i = A_i w_i cos(w_i t + p_i)``: close enough
+    to the target (|q - qd| <= 0.3 scale) that the RBF nodes of (48) are active.
+    """
+    t = np.arange(n) * Ts
+    A = scale * np.array([0.3, 0.2, 0.25, 0.2, 0.1])
+    w = np.array([0.7, 1.1, 0.9, 1.3, 1.7]) * 3.0
+    p = np.array([0.1, 0.5, 0.9, 1.3, 1.7])
+    ph = w[None, :] * t[:, None] + p[None, :]
+    q = ref[None, :] + A * np.sin(ph)
+    dq = A * w * np.cos(ph)
+    return np.hstack([q, dq])
+
+
+def run_numpy(ctrl, model, ref, x0, X, Ts: float = TS, state=None, k0: int = 0):
+    """Run the NumPy path over the states X; return (state, U, INFO)."""
+    n = X.shape[0]
+    if state is None:
+        state = ctrl.init(model, ref, x0, Ts, k0 + n)
+    U = np.empty((n, 3))
+    INFO = np.empty((n, 6))
+    for i in range(n):
+        k = k0 + i
+        state, U[i], INFO[i] = ctrl.step(state, k, k * Ts, X[i])
+    return state, U, INFO
+
+
+def run_compiled(cc, X, Ts: float = TS, k0: int = 0):
+    """Run a compiled controller over the states X; return (U, INFO)."""
+    n = X.shape[0]
+    U = np.empty((n, 3))
+    INFO = np.empty((n, 6))
+    loop_nb(cc.step_fn, cc.params, cc.state, k0, Ts, np.ascontiguousarray(X), U, INFO)
+    return U, INFO
+
+
+@numba.njit(cache=True)
+def loop_nb(step_fn, params, state, k0, Ts, X, U, INFO):
+    """A minimal compiled driver (not the simulator): feed recorded states to a compiled step."""
+    for i in range(X.shape[0]):
+        k = k0 + i
+        step_fn(params, state, k, k * Ts, X[i], U[i], INFO[i])
+
+
+def rel_err(a: np.ndarray, b: np.ndarray) -> float:
+    """max |a - b| / max |b| per column, maximised over columns (0/0 -> 0)."""
+    a = np.atleast_2d(a)
+    b = np.atleast_2d(b)
+    scale = np.max(np.abs(b), axis=0)
+    diff = np.max(np.abs(a - b), axis=0)
+    out = np.where(scale > 0, diff / np.where(scale > 0, scale, 1.0), diff)
+    return float(np.max(out))
+
+
+@pytest.fixture(scope="session")
+def h():
+    """The helper functions of this file, as a namespace (test files import no conftest)."""
+    return types.SimpleNamespace(
+        TS=TS,
+        smooth_trajectory=smooth_trajectory,
+        run_numpy=run_numpy,
+        run_compiled=run_compiled,
+        rel_err=rel_err,
+    )

@@ -1,0 +1,48 @@
+"""Shared builders for the sweep tests (a stand-in spec around ``sweep_standin.run_case``)."""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import pandas as pd
+import sweep_standin
+
+from telecrane.sweep import parse_spec
+
+#: Columns that legitimately differ between two executions of the same sweep (timing only).
+TIMING = ("wall_time",)
+
+
+def standin_doc(draws: int = 20, design: str = "lhs", **sweep: Any) -> dict[str, Any]:
+    """A parsed-TOML-like document: 2 controllers, 4 uncertain quantities, the stand-in runner."""
+    return {
+        "sweep": {
+            "name": "standin",
+            "draws": draws,
+            "seed": 7,
+            "design": design,
+            "runner": "sweep_standin:run_case",
+            **sweep,
+        },
+        "base": {"scenario": "inline", "config": copy.deepcopy(sweep_standin.BASE)},
+        "controllers": {
+            "a": {"set": {"controller.name": "a"}},
+            "b": {"set": {"controller.name": "b", "controller.gain": 2.0}},
+        },
+        "params": {
+            "plant.mp": {"dist": "uniform", "low": -0.5, "high": 1.0, "scale": "relative"},
+            "plant.bp": {"dist": "loguniform", "low": 50.0, "high": 500.0},
+            "wind.qw": {"dist": "normal", "mean": 1.0, "std": 0.3, "low": 0.0},
+            "t_end": {"dist": "choice", "values": [2.0, 3.0]},
+        },
+    }
+
+
+def standin_spec(draws: int = 20, **kw: Any):
+    return parse_spec(standin_doc(draws, **kw))
+
+
+def comparable(df: pd.DataFrame) -> pd.DataFrame:
+    """The table without timing columns, for exact comparisons between executions."""
+    return df.drop(columns=list(TIMING)).reset_index(drop=True)

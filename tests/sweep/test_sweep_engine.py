@@ -1,0 +1,146 @@
+"""Execution engines (serial, process pool, Dask), the result table and its analysis, with the
+pure stand-in runner of sweep_standin.py."""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+import sweep_standin
+from scipy import stats
+from sweep_helpers import comparable, standin_doc, standin_spec
+
+from telecrane.errors import ConfigError
+from telecrane.sweep import analysis, build_tasks, load_table, parse_spec, run_sweep
+
+
+@pytest.fixture(scope="module")
+def serial_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("serial")
+    return run_sweep(standin_spec(20), out, executor="serial")
+
+
+def test_table_is_tidy_and_matches_direct_calls(serial_run):
+    df = serial_run.table
+    assert len(df) == 40 and serial_run.n_total == 40 and serial_run.n_run == 40
+    assert not df.duplicated(["draw", "controller"]).any()
+    assert list(df["controller"][:4]) == ["a", "b", "a", "b"]
+    assert serial_run.metrics == ["Mp_psi", "ts_psi", "ess_q", "Aw_q"]
+    assert serial_run.inputs == ["plant.mp", "plant.bp", "wind.qw", "t_end"]
+    # Cross-path: every ok row's metrics equal a direct call of the runner on its task.
+    for task in build_tasks(standin_spec(20)):
+        row = df[df["run_id"] == task.run_id].iloc[0]
+        direct = sweep_standin.run_case(copy.deepcopy(task.config), task.seed)
+        assert row["status"] == direct["status"]
+        for m in serial_run.metrics:
+            if direct["status"] == "ok":
+                assert row[m] == direct[m], (task.run_id, m, row[m], direct[m])
+            else:
+                assert math.isnan(row[m])
+    on_disk = load_table(serial_run.out)
+    pd.testing.assert_frame_equal(on_disk, df)
+
+
+def test_diverged_runs_are_kept_with_their_status(serial_run):
+    df = serial_run.table
+    div = df[df["status"] == "diverged"]
+    assert len(div) > 0, "the stand-in spec is meant to make controller b diverge sometimes"
+    assert (div["controller"] == "b").all()
+    assert (div["t_fail"] == 1.0).all()
+    assert div["message"].str.contains("negative damping").all()
+    fr = analysis.failure_rates(df).set_index("controller")
+    assert fr.loc["b", "failures"] == len(div) and fr.loc["a", "failures"] == 0
+    assert fr.loc["b", "n_diverged"] == len(div)
+
+
+def test_a_raising_run_is_recorded_as_error(tmp_path):
+    doc = standin_doc(4)
+    doc["params"]["wind.qw"] = {"dist": "choice", "values": [-1.0, 1.0]}
+    res = run_sweep(parse_spec(doc), tmp_path, executor="serial", reports=False)
+    err = res.table[res.table["status"] == "error"]
+    assert len(res.table) == 8 and len(err) == 4
+    assert (err["wind.qw"] == -1.0).all()
+    assert err["message"].str.contains("RuntimeError: stand-in failure").all()
+
+
+def test_process_pool_and_dask_give_identical_tables(serial_run, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    spec = standin_spec(20)
+    pool = run_sweep(spec, tmp_path / "pool", executor="process", workers=2, reports=False)
+    pd.testing.assert_frame_equal(comparable(pool.table), comparable(serial_run.table))
+    # A real LocalCluster with 2 workers; processes=False (threads in this process) keeps the
+    # test short: process start-up of dask workers costs seconds on this shared machine.
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        dask = run_sweep(spec, tmp_path / "dask", scheduler=client, chunk_size=3, reports=False)
+        dask_addr = run_sweep(
+            spec, tmp_path / "dask_addr", scheduler=cluster.scheduler_address, reports=False
+        )
+    pd.testing.assert_frame_equal(comparable(dask.table), comparable(serial_run.table))
+    pd.testing.assert_frame_equal(comparable(dask_addr.table), comparable(serial_run.table))
+
+
+def test_metric_selection_and_unknown_metric(tmp_path):
+    res = run_sweep(
+        standin_spec(3, metrics=["ess_q", "Mp_psi"]), tmp_path / "sel", executor="serial"
+    )
+    assert res.metrics == ["ess_q", "Mp_psi"]
+    assert "ts_psi" not in res.table.columns and "ess_q" in res.table.columns
+    with pytest.raises(ConfigError, match=r"\['overshoot'\] are not outputs") as info:
+        run_sweep(standin_spec(3, metrics=["overshoot"]), tmp_path / "bad", executor="serial")
+    assert "Mp_psi" in str(info.value)
+
+
+def test_sensitivity_summary_and_paired_comparison_cross_checked(serial_run):
+    df, inputs, metrics = serial_run.table, serial_run.inputs, serial_run.metrics
+    sens = analysis.sensitivity(df, inputs, metrics)
+    assert len(sens) == 2 * len(inputs) * len(metrics)
+    ok_a = df[(df["controller"] == "a") & (df["status"] == "ok")]
+    direct = stats.spearmanr(ok_a["plant.bp"], ok_a["Mp_psi"]).statistic
+    row = sens.query("controller == 'a' and metric == 'Mp_psi' and input == 'plant.bp'")
+    assert row["rho"].item() == pytest.approx(direct, abs=1e-14)
+    # In the stand-in, overshoot falls with damping bp (zeta grows with bp): a strong negative
+    # rank correlation, and the wind metric Aw_q grows with qw (monotone: rho = 1 exactly).
+    assert row["rho"].item() < -0.8
+    aw = sens.query("controller == 'a' and metric == 'Aw_q' and input == 'wind.qw'")
+    assert aw["rho"].item() == pytest.approx(1.0, abs=1e-12)
+    summ = analysis.summary(df, metrics).set_index(["controller", "metric"])
+    assert summ.loc[("a", "ts_psi"), "max"] == ok_a["ts_psi"].max()
+    assert summ.loc[("a", "ts_psi"), "n"] == len(ok_a)
+    worst = analysis.worst_cases(df, metrics, inputs, k=3)
+    top = worst.query("controller == 'a' and metric == 'ts_psi'")
+    assert list(top["value"]) == sorted(ok_a["ts_psi"], reverse=True)[:3]
+    paired = analysis.paired_comparison(df, metrics).set_index("metric")
+    # controller b has twice the gain: its wind deviation Aw_q = 0.01 qw / k is exactly half.
+    assert paired.loc["Aw_q", "frac_better"] == 1.0
+    n_b_fail = int((df[df["controller"] == "b"]["status"] != "ok").sum())
+    assert paired.loc["Aw_q", "only_other_failed"] == n_b_fail
+    assert paired.loc["Aw_q", "n_pairs"] == 20 - n_b_fail
+
+
+def test_wilson_interval_known_values():
+    # Reference values of the 95 % Wilson score interval (Wilson 1927; z = 1.95996).
+    lo, hi = analysis.wilson_interval(0, 10)
+    assert lo == 0.0 and hi == pytest.approx(0.27753, abs=1e-5)
+    lo, hi = analysis.wilson_interval(5, 10)
+    assert (lo, hi) == (pytest.approx(0.23659, abs=1e-5), pytest.approx(0.76341, abs=1e-5))
+    assert all(math.isnan(v) for v in analysis.wilson_interval(0, 0))
+
+
+def test_reports_are_written(serial_run):
+    out = serial_run.out
+    for name in ("summary.csv", "failure_rate.csv", "sensitivity.csv", "worst_cases.csv"):
+        assert (out / name).stat().st_size > 0
+    for fig in ("distributions", "worst_cases", "failure_rate", "sensitivity"):
+        path = out / "figures" / f"sweep_{fig}.png"
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", path
+    draws = pd.read_parquet(out / "draws.parquet")
+    assert list(draws["draw"]) == list(range(20))
+    np.testing.assert_array_equal(draws["seed"], standin_spec(20).draw_seeds())
