@@ -62,18 +62,17 @@ def _rk4_run(p, pw, pf, x0, u, h, n_steps):
     t = 0.0
     for _ in range(n_steps):
         for stage in range(4):
-            if stage == 0:
-                ts = t
-                xs[:] = x
-            elif stage == 1:
-                ts = t + 0.5 * h
-                xs[:] = x + 0.5 * h * k1
-            elif stage == 2:
-                ts = t + 0.5 * h
-                xs[:] = x + 0.5 * h * k2
-            else:
-                ts = t + h
-                xs[:] = x + h * k3
+            c = 0.0 if stage == 0 else (0.5 * h if stage < 3 else h)
+            for j in range(10):
+                if stage == 0:
+                    xs[j] = x[j]
+                elif stage == 1:
+                    xs[j] = x[j] + c * k1[j]
+                elif stage == 2:
+                    xs[j] = x[j] + c * k2[j]
+                else:
+                    xs[j] = x[j] + c * k3[j]
+            ts = t + c
             wind_force_nb(pw, ts, w)
             fault_force_nb(pf, ts, xs[:5], xs[5:], u, f)
             K.generalized_force_nb(p, xs[:5], xs[5:], u, w, f, Q)
@@ -85,7 +84,8 @@ def _rk4_run(p, pw, pf, x0, u, h, n_steps):
                 K.rhs_nb(p, xs, Q, k3)
             else:
                 K.rhs_nb(p, xs, Q, k4)
-        x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        for j in range(10):
+            x[j] += (h / 6.0) * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
         t += h
     return x
 

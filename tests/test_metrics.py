@@ -36,7 +36,7 @@ def test_first_order_step_closed_forms():
     """y = y0 + dy (1 - exp(-t/tau)): Mp = 0, ts = tau ln 50, ess = |dy| e^{-T/tau},
     IAE = |dy| tau (1 - e^{-T/tau}) (trapezoid error O(h^2))."""
     h, T, tau = 1e-3, 10.0, 0.7
-    t = np.arange(int(round(T / h)) + 1) * h
+    t = np.arange(round(T / h) + 1) * h
     y0, yd = 30 * DEG, 60 * DEG
     y = y0 + (yd - y0) * (1 - np.exp(-t / tau))
     assert metrics.overshoot(y, yd) == 0.0
@@ -66,7 +66,8 @@ def test_metrics_agree_with_step_info_for_a_step_from_zero():
     wn, zeta = 1.3, 0.3
     wd = wn * math.sqrt(1 - zeta**2)
     y = 2.0 * (
-        1 - np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta / math.sqrt(1 - zeta**2) * np.sin(wd * t))
+        1
+        - np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta / math.sqrt(1 - zeta**2) * np.sin(wd * t))
     )
     info = control.step_info(y, t, yfinal=2.0)
     mp = metrics.overshoot(y, 2.0)

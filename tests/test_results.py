@@ -68,9 +68,7 @@ def test_labels_and_bad_shapes():
     frame = res.to_frame()
     assert list(frame.columns) == list(TIMESERIES_COLUMNS)
     with pytest.raises(ValueError, match=r"expected shape \(5, 10\)"):
-        SimulationResult(
-            t=res.t, x=res.x[:, :9], u=res.u, ref=res.ref, e=res.e, Lhat=res.Lhat
-        )
+        SimulationResult(t=res.t, x=res.x[:, :9], u=res.u, ref=res.ref, e=res.e, Lhat=res.Lhat)
     with pytest.raises(ValueError, match="status"):
         SimulationResult(
             t=res.t, x=res.x, u=res.u, ref=res.ref, e=res.e, Lhat=res.Lhat, status="maybe"

@@ -208,8 +208,7 @@ def _validate_preset(preset: Any, source: str) -> dict[str, Any]:
         d = preset["disturbance"]
         if d not in DISTURBANCES:
             raise ConfigError(
-                f"{source}: key 'preset.disturbance' must be one of {list(DISTURBANCES)}, "
-                f"got {d!r}"
+                f"{source}: key 'preset.disturbance' must be one of {list(DISTURBANCES)}, got {d!r}"
             )
         out["disturbance"] = d
     if "uncertainty" in preset:

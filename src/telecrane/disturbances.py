@@ -18,7 +18,7 @@ import numba
 import numpy as np
 
 from telecrane.crane.params import CraneParams
-from telecrane.errors import ConfigError
+from telecrane.errors import ConfigError, ModelError
 
 __all__ = [
     "PAPER_UNCERTAINTY_CASES",
@@ -236,7 +236,7 @@ class ActuatorFaults:
         dq = np.asarray(dq, dtype=float)
         u = np.asarray(u, dtype=float)
         if q.shape != (5,) or dq.shape != (5,) or u.shape != (3,):
-            raise ConfigError(
+            raise ModelError(
                 f"ActuatorFaults.force: expected q (5,), dq (5,), u (3,), got "
                 f"{q.shape}, {dq.shape}, {u.shape}."
             )

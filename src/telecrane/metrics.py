@@ -192,17 +192,13 @@ def max_deviation(t, y, y_ref, t_from: float) -> float:
 def chattering_index(t, u) -> np.ndarray:
     """Total variation of each input per second, ``sum_k |u_{k+1} - u_k| / (t_n - t_0)``.
 
-    ``u`` has shape (n,) or (n, m); returns shape () or (m,). A constant input gives 0; a
-    square wave of amplitude ``A`` switching ``f`` times per second gives ``2 A f``.
+    ``u`` has shape (n, m); returns shape (m,). A constant input gives 0; a square wave of
+    amplitude ``A`` switching ``f`` times per second gives ``2 A f``. This is the controllers'
+    measure (:func:`telecrane.controllers.switching.chattering_index`, ``method="tv"``).
     """
-    t = _as_1d(t, "chattering_index t")
-    u = np.asarray(u, dtype=np.float64)
-    if u.shape[0] != t.size:
-        raise ValueError(f"chattering_index: u has {u.shape[0]} rows, t has {t.size}")
-    duration = float(t[-1] - t[0])
-    if duration <= 0:
-        return np.zeros(u.shape[1:])
-    return np.sum(np.abs(np.diff(u, axis=0)), axis=0) / duration
+    from telecrane.controllers.switching import chattering_index as _chattering
+
+    return np.asarray(_chattering(t, u, method="tv"), dtype=float)
 
 
 def _target(res: SimulationResult, name: str) -> float:

@@ -215,8 +215,9 @@ def paper_value(controller: str, metric: str, output: str, alpha: float | None =
     _check_choice("metric", metric, METRICS)
     _check_choice("output", output, OUTPUTS)
     if controller == "nfoc":
-        _check_choice("alpha (Table 3 block)", None if alpha is None else float(alpha),
-                      (1.0, 0.95, 0.9))
+        _check_choice(
+            "alpha (Table 3 block)", None if alpha is None else float(alpha), (1.0, 0.95, 0.9)
+        )
         alpha = float(alpha)
     else:
         alpha = None
@@ -225,6 +226,4 @@ def paper_value(controller: str, metric: str, output: str, alpha: float | None =
 
 def paper_table(controller: str, alpha: float | None = None) -> dict[str, dict[str, float | None]]:
     """Return one block of Table 3 or 4 as ``{metric: {output: value}}`` (``None`` = ``X``)."""
-    return {
-        m: {o: paper_value(controller, m, o, alpha).value for o in OUTPUTS} for m in METRICS
-    }
+    return {m: {o: paper_value(controller, m, o, alpha).value for o in OUTPUTS} for m in METRICS}

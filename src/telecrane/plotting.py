@@ -112,6 +112,47 @@ def _mark_events(ax, runs: Sequence[Any]) -> None:
         ax.axvline(tf, color="0.45", ls=":", lw=0.8, zorder=0)
 
 
+#: Largest number of points drawn per line (longer series are decimated by min/max per bin).
+MAX_POINTS = 2500
+
+
+def decimate(t: np.ndarray, y: np.ndarray, max_points: int = MAX_POINTS):
+    """Reduce a series to at most ``max_points`` points keeping each bin's min and max.
+
+    Peaks, chattering envelopes and divergences stay visible (the envelope of the drawn
+    line equals that of the full series at the bin resolution), while PNG and SVG files stay
+    small. Series shorter than ``max_points`` are returned unchanged.
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    n = t.size
+    if n <= max_points or max_points < 4:
+        return t, y
+    nb = max_points // 2
+    size = -(-n // nb)
+    pad = nb * size - n
+    tp = np.concatenate([t, np.full(pad, t[-1])])
+    yp = np.concatenate([y, np.full(pad, y[-1])]).reshape(nb, size)
+    tb = tp.reshape(nb, size)
+    with np.errstate(invalid="ignore"):
+        finite = np.isfinite(yp)
+        ymin = np.where(finite, yp, np.inf)
+        ymax = np.where(finite, yp, -np.inf)
+    i_min = np.argmin(ymin, axis=1)
+    i_max = np.argmax(ymax, axis=1)
+    rows = np.arange(nb)
+    first = np.minimum(i_min, i_max)
+    second = np.maximum(i_min, i_max)
+    t_out = np.column_stack([tb[rows, first], tb[rows, second]]).ravel()
+    y_out = np.column_stack([yp[rows, first], yp[rows, second]]).ravel()
+    return t_out, y_out
+
+
+def _plot(ax, t, y, **kw):
+    td, yd = decimate(t, y)
+    return ax.plot(td, yd, **kw)
+
+
 def _signal(res: Any, name: str) -> np.ndarray:
     if name in _STATE_INDEX:
         return res.x[:, _STATE_INDEX[name]]
@@ -164,8 +205,14 @@ def figure_output_cases(
     ax = axes[0, 0]
     _mark_events(ax, list(runs.values()))
     for i, (lab, r) in enumerate(runs.items()):
-        ax.plot(r.t, _signal(r, name) * k, color=_COLORS[i % len(_COLORS)], lw=1.3,
-                label=_label(r, lab))
+        _plot(
+            ax,
+            r.t,
+            _signal(r, name) * k,
+            color=_COLORS[i % len(_COLORS)],
+            lw=1.3,
+            label=_label(r, lab),
+        )
     _plot_target(ax, list(runs.values()), name, k)
     ax.set_xlabel("time t [s]")
     ax.set_ylabel(label)
@@ -182,7 +229,7 @@ def figure_output_cases(
             n = min(r.t.size, b.t.size)
             sel = r.t[:n] >= deviation_from
             dev = (_signal(r, name)[:n] - _signal(b, name)[:n]) * k
-            ax2.plot(r.t[:n][sel], dev[sel], color=_COLORS[i % len(_COLORS)], lw=1.1, label=lab)
+            _plot(ax2, r.t[:n][sel], dev[sel], color=_COLORS[i % len(_COLORS)], lw=1.1, label=lab)
         unit = label.split("[")[-1].rstrip("]")
         ax2.set_xlabel("time t [s]")
         ax2.set_ylabel(f"deviation from the undisturbed run [{unit}]")
@@ -192,8 +239,12 @@ def figure_output_cases(
     return fig
 
 
-def figure_inputs(runs: Mapping[str, Any], name: str, title: str | None = None,
-                  zoom: tuple[float, float] | None = (0.0, 1.0)):
+def figure_inputs(
+    runs: Mapping[str, Any],
+    name: str,
+    title: str | None = None,
+    zoom: tuple[float, float] | None = (0.0, 1.0),
+):
     """One control input of several runs (Figs. 7-9 style), with a zoom on the start-up.
 
     The fractional laws have a start-up peak (spec section 4: ``w ~ v(0) t^-nu``); the right
@@ -212,7 +263,7 @@ def figure_inputs(runs: Mapping[str, Any], name: str, title: str | None = None,
             if j == 1:
                 sel = (t >= zoom[0]) & (t <= zoom[1])
                 t, y = t[sel], y[sel]
-            ax.plot(t, y, color=_COLORS[i % len(_COLORS)], lw=1.0, label=_label(r, lab))
+            _plot(ax, t, y, color=_COLORS[i % len(_COLORS)], lw=1.0, label=_label(r, lab))
         ax.set_xlabel("time t [s]")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
@@ -231,8 +282,9 @@ def figure_lhat(runs: Mapping[str, Any], title: str = "Estimator output $\\hat L
         ax = axes[c, 0]
         _mark_events(ax, list(runs.values()))
         for i, (lab, r) in enumerate(runs.items()):
-            ax.plot(r.t, r.Lhat[:, c], color=_COLORS[i % len(_COLORS)], lw=1.0,
-                    label=_label(r, lab))
+            _plot(
+                ax, r.t, r.Lhat[:, c], color=_COLORS[i % len(_COLORS)], lw=1.0, label=_label(r, lab)
+            )
         ax.set_ylabel(_LHAT_LABELS[c])
         ax.grid(alpha=0.3)
         ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3))
@@ -262,7 +314,7 @@ def figure_outputs_grid(
             kw = {"color": _COLORS[i % len(_COLORS)], "lw": 1.2}
             if styles and lab in styles:
                 kw.update(styles[lab])
-            ax.plot(r.t, _signal(r, name) * k, label=_label(r, lab), **kw)
+            _plot(ax, r.t, _signal(r, name) * k, label=_label(r, lab), **kw)
         _plot_target(ax, list(runs.values()), name, k)
         ax.set_ylabel(label)
         ax.set_xlabel("time t [s]")
@@ -299,8 +351,14 @@ def figure_deviation_overlay(
         for i, (lab, r) in enumerate(runs.items()):
             m = min(r.t.size, reference.t.size)
             dev = (_signal(r, name)[:m] - _signal(reference, name)[:m]) * k
-            ax.plot(r.t[:m], dev, color=_COLORS[(i + 1) % len(_COLORS)], lw=1.1,
-                    label=_label(r, lab))
+            _plot(
+                ax,
+                r.t[:m],
+                dev,
+                color=_COLORS[(i + 1) % len(_COLORS)],
+                lw=1.1,
+                label=_label(r, lab),
+            )
         unit = label.split("[")[-1].rstrip("]")
         ax.set_ylabel(f"$\\Delta$ {label.split('[')[0].strip()} [{unit}]")
         ax.set_xlabel("time t [s]")
@@ -314,8 +372,9 @@ def figure_deviation_overlay(
     return fig
 
 
-def save_figure(fig, directory: str | Path, stem: str,
-                formats: Sequence[str] = ("png", "svg"), dpi: int = 130) -> list[Path]:
+def save_figure(
+    fig, directory: str | Path, stem: str, formats: Sequence[str] = ("png", "svg"), dpi: int = 110
+) -> list[Path]:
     """Write ``fig`` as ``directory/stem.<fmt>`` for each format; return the paths."""
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)

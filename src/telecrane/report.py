@@ -67,9 +67,7 @@ class Table:
         n = len(self.header)
         for i, r in enumerate(self.rows):
             if len(r) != n:
-                raise ValueError(
-                    f"Table: row {i} has {len(r)} cells, the header has {n}: {r!r}"
-                )
+                raise ValueError(f"Table: row {i} has {len(r)} cells, the header has {n}: {r!r}")
 
 
 @dataclass(frozen=True)
@@ -256,31 +254,50 @@ def _block_table(df: Any, block: str) -> Table:
         row = [m]
         for o in OUTPUTS:
             ours, paper, note = _cell(df, block, m, o)
-            row += [fmt(ours), "X" if not _finite(paper) else fmt(paper),
-                    fmt(ours - paper) if _finite(ours) and _finite(paper) else "n/a"]
+            row += [
+                fmt(ours),
+                "X" if not _finite(paper) else fmt(paper),
+                fmt(ours - paper) if _finite(ours) and _finite(paper) else "n/a",
+            ]
             if note and note not in notes:
                 notes.append(note)
         rows.append(tuple(row))
-    return Table(tuple(header), tuple(rows), caption=block,
-                 notes=(_METRIC_UNITS_NOTE, *(f"n/a: {n}" for n in notes)))
+    return Table(
+        tuple(header),
+        tuple(rows),
+        caption=block,
+        notes=(_METRIC_UNITS_NOTE, *(f"n/a: {n}" for n in notes)),
+    )
 
 
-def comparison_blocks(an: Any, table: int) -> list[Block]:
-    """Markdown blocks of the recomputed Table 3 or 4 (one sub-table per block)."""
+def definition_blocks(an: Any) -> list[Block]:
+    """How the table metrics are measured (stated beside every table)."""
     from telecrane.metrics import DEFINITIONS
 
-    df = an.table3 if table == 3 else an.table4
-    blocks: list[Block] = [
-        Heading(f"Table {table} recomputed beside the paper's values", 2),
+    return [
         Para(
             "Mp, ts and ess are measured on the undisturbed run of each controller; Aw on the "
             "pair (wind, undisturbed) for t >= 20 s and Af on the pair (wind + faults, wind) "
             f"for t >= 25 s. Controller period Ts = {an.Ts:g} s (sampled-data, zero-order "
-            "hold, RK4)." + (" QUICK MODE: coarser Ts than the paper's scenario." if an.quick
-                             else "")
+            "hold, RK4)."
+            + (" QUICK MODE: coarser Ts than the paper's scenario." if an.quick else "")
         ),
         Bullets(tuple(f"**{m}**: {DEFINITIONS[m]}" for m in ("Mp", "ts", "ess", "Aw", "Af"))),
     ]
+
+
+_TABLE_TITLES = {
+    3: "Table 3 (neural FOC) recomputed beside the paper's values",
+    4: "Table 4 (SMC and PID) recomputed beside the paper's values",
+}
+
+
+def comparison_blocks(an: Any, table: int, definitions: bool = True) -> list[Block]:
+    """Blocks of the recomputed Table 3 or 4 (one sub-table per block of the paper)."""
+    df = an.table3 if table == 3 else an.table4
+    blocks: list[Block] = [Heading(_TABLE_TITLES[table], 2)]
+    if definitions:
+        blocks += definition_blocks(an)
     for block in dict.fromkeys(df["block"]):
         blocks.append(_block_table(df, block))
     return blocks
@@ -308,19 +325,19 @@ def _explain_closed_form(an: Any) -> list[Block]:
     for r in an.closed_form:
         ours_ess, paper_ess, _ = _cell(an.table3, f"FO = {r['alpha']:g}", "ess", r["output"])
         unit = r["unit"]
-        agree = abs(r["ess_meas"] - r["ess_pred"]) <= max(
-            0.1 * r["ess_pred"], 5 * r["ess_pred_err"], 1e-4
-        )
-        verdict = (
-            "the measured error is the one the fractional closed loop predicts"
-            if agree
-            else f"the measurement departs from the prediction by "
-            f"{fmt(abs(r['ess_meas'] - r['ess_pred']))} {unit} (the prediction neglects the "
-            "rho coupling and any model mismatch)"
-        )
+        gap = abs(ours_ess - r["ess_pred"])
+        if r["ess_pred"] > 0 and gap <= 0.1 * r["ess_pred"]:
+            verdict = f"the measurement agrees with the prediction to {fmt(100 * gap / r['ess_pred'], 2)} %"
+        elif max(ours_ess, r["ess_pred"]) < 1e-4:
+            verdict = "both are below 1e-4, the level of the sampling error"
+        else:
+            verdict = (
+                f"the measurement departs from the prediction by {fmt(gap)} {unit} (the "
+                "prediction assumes exact model cancellation)"
+            )
         items.append(
             f"alpha = {r['alpha']:g}, {_OUT_TITLE[r['output']]}: our ess is "
-            f"{fmt(r['ess_meas'])} {unit} at t = {r['t_end']:g} s; the closed-form "
+            f"{fmt(ours_ess)} {unit} at t = {r['t_end']:g} s; the closed-form "
             f"Mittag-Leffler prediction is {fmt(r['ess_pred'])} {unit} "
             f"(numerical error estimate {fmt(r['ess_pred_err'])}); Table 3 reports "
             f"{fmt(paper_ess)}. {verdict[0].upper() + verdict[1:]}. The measured sliding "
@@ -355,13 +372,13 @@ def _explain_settling(an: Any) -> list[Block]:
         )
     if not items:
         return []
-    diffs = [
-        _cell(an.table3, f"FO = {r['alpha']:g}", "ts", r["output"])
-        for r in an.closed_form
-    ]
+    diffs = [_cell(an.table3, f"FO = {r['alpha']:g}", "ts", r["output"]) for r in an.closed_form]
     gaps = [p - o for o, p, _ in diffs if _finite(o) and _finite(p)]
-    agree = [abs(r["ts_meas"] - r["ts_pred"]) for r in an.closed_form
-             if _finite(r["ts_meas"]) and _finite(r["ts_pred"])]
+    agree = [
+        abs(r["ts_meas"] - r["ts_pred"])
+        for r in an.closed_form
+        if _finite(r["ts_meas"]) and _finite(r["ts_pred"])
+    ]
     text = (
         "With exact cancellation the settling time of an actuated channel is set by lam (and "
         "eta) alone. "
@@ -387,12 +404,15 @@ def _explain_wind_faults(an: Any) -> list[Block]:
         parts = []
         for m in ("Aw", "Af"):
             for o in ("psi", "theta", "q", "s"):
-                ours, paper, note = _cell(an.table3, b, m, o)
+                ours, paper, _note = _cell(an.table3, b, m, o)
                 parts.append(f"{m} {o}: ours {fmt(ours)}, paper {fmt(paper)}")
         items.append(f"alpha = {alpha:g}: " + "; ".join(parts) + ".")
-    smc = [f"{m} {o}: ours {fmt(_cell(an.table4, 'Extended SMC', m, o)[0])}, paper "
-           f"{fmt(_cell(an.table4, 'Extended SMC', m, o)[1])}"
-           for m in ("Aw", "Af") for o in ("psi", "theta", "q", "s")]
+    smc = [
+        f"{m} {o}: ours {fmt(_cell(an.table4, 'Extended SMC', m, o)[0])}, paper "
+        f"{fmt(_cell(an.table4, 'Extended SMC', m, o)[1])}"
+        for m in ("Aw", "Af")
+        for o in ("psi", "theta", "q", "s")
+    ]
     items.append("SMC: " + "; ".join(smc) + ".")
     blocks: list[Block] = [
         Heading("Deviations under wind (Aw) and faults (Af)", 3),
@@ -414,13 +434,20 @@ def _explain_wind_faults(an: Any) -> list[Block]:
         if lit is None or e80 is None:
             continue
         label = "NFOC (alpha = 1)" if ctrl == "nfoc" else "SMC"
-        paper = (_cell(an.table3, "FO = 1", "Af", "psi")[1] if ctrl == "nfoc"
-                 else _cell(an.table4, "Extended SMC", "Af", "psi")[1])
-        s = (f"{label}: with the printed Delta = 1e-5 diag(1.5, 1.2, 1.4) the luff Af is "
-             f"{fmt(lit['Af_psi'])} deg")
+        paper = (
+            _cell(an.table3, "FO = 1", "Af", "psi")[1]
+            if ctrl == "nfoc"
+            else _cell(an.table4, "Extended SMC", "Af", "psi")[1]
+        )
+        s = (
+            f"{label}: with the printed Delta = 1e-5 diag(1.5, 1.2, 1.4) the luff Af is "
+            f"{fmt(lit['Af_psi'])} deg"
+        )
         if e80["status"] == "diverged":
-            s += (f"; with the 80 % efficiency loss the run diverges at t = "
-                  f"{e80['t_fail']:.2f} s (the boom is lost)")
+            s += (
+                f"; with the 80 % efficiency loss the run diverges at t = "
+                f"{e80['t_fail']:.2f} s (the boom is lost)"
+            )
         else:
             s += f"; with the 80 % efficiency loss it is {fmt(e80['Af_psi'])} deg"
         s += f". Table {'3' if ctrl == 'nfoc' else '4'} reports {fmt(paper)} deg"
@@ -462,35 +489,68 @@ def _explain_pid_smc(an: Any) -> list[Block]:
     if oc is not None:
         ours_mp, paper_mp, _ = _cell(an.table4, "PID (59) as printed", "Mp", "psi")
         if oc.status == "diverged":
-            t = (f"The PID (59) as printed diverges at t = {oc.t_fail:.2f} s without any "
-                 f"disturbance ({oc.message.splitlines()[0] if oc.message else ''}), so Table "
-                 f"4's finite PID values (e.g. luff Mp = {fmt(paper_mp)} %) cannot come from "
-                 "it: the printed gains make the linearised loop unstable (spec section 5).")
+            t = (
+                f"The PID (59) as printed diverges at t = {oc.t_fail:.2f} s without any "
+                f"disturbance ({oc.message.splitlines()[0] if oc.message else ''}), so Table "
+                f"4's finite PID values (e.g. luff Mp = {fmt(paper_mp)} %) cannot come from "
+                "it: the printed gains make the linearised loop unstable (spec section 5)."
+            )
         else:
-            t = (f"The PID (59) as printed ends with status '{oc.status}'; its luff Mp is "
-                 f"{fmt(ours_mp)} % (Table 4: {fmt(paper_mp)} %).")
-        sp = [f"{m} {o} {fmt(_cell(an.table4, TABLE_STAB, m, o)[0])}"
-              for m in ("Mp", "ts", "ess") for o in ("psi", "q", "s", "theta")]
-        t += (" Our stabilised PID (a separate, named variant, not the paper's) gives: "
-              + ", ".join(sp) + ".")
+            t = (
+                f"The PID (59) as printed ends with status '{oc.status}'; its luff Mp is "
+                f"{fmt(ours_mp)} % (Table 4: {fmt(paper_mp)} %)."
+            )
+        sp = [
+            f"{m} {o} {fmt(_cell(an.table4, TABLE_STAB, m, o)[0])}"
+            for m in ("Mp", "ts", "ess")
+            for o in ("psi", "q", "s", "theta")
+        ]
+        t += (
+            " Our stabilised PID (a separate, named variant, not the paper's) gives: "
+            + ", ".join(sp)
+            + "."
+        )
         out.append(Para(t))
     sw = {r["run"]: r for r in an.swing}
     s_none = sw.get("smc-none")
     if s_none is not None:
         mp, paper_mp, _ = _cell(an.table4, "Extended SMC", "Mp", "theta")
-        out.append(Para(
-            f"SMC swing: our theta ranges over [{fmt(s_none['theta_min'])}, "
-            f"{fmt(s_none['theta_max'])}] deg (peak |theta| = {fmt(mp)} deg). The paper is "
-            f"inconsistent here (spec item 26): Table 4 prints Mp = {fmt(paper_mp)} deg, the "
-            f"text theta_min = {fmt(s_none['paper_theta_min'])} and theta_max = "
-            f"{fmt(s_none['paper_theta_max'])} deg. The SMC is run with the working sign "
-            "-K sgn(s) (spec item 22); the printed +K sgn(s) is in the literal readings below."
-        ))
-    rows = [(r["run"], r["status"], fmt(r["theta_min"]), fmt(r["theta_max"]),
-             fmt(r["paper_theta_min"]), fmt(r["paper_theta_max"])) for r in an.swing]
+        out.append(
+            Para(
+                f"SMC swing: our theta ranges over [{fmt(s_none['theta_min'])}, "
+                f"{fmt(s_none['theta_max'])}] deg (peak |theta| = {fmt(mp)} deg). The paper is "
+                f"inconsistent here (spec item 26): Table 4 prints Mp = {fmt(paper_mp)} deg, the "
+                f"text theta_min = {fmt(s_none['paper_theta_min'])} and theta_max = "
+                f"{fmt(s_none['paper_theta_max'])} deg. The SMC is run with the working sign "
+                "-K sgn(s) (spec item 22); the printed +K sgn(s) is in the literal readings below."
+            )
+        )
+    rows = [
+        (
+            r["run"],
+            r["status"],
+            fmt(r["theta_min"]),
+            fmt(r["theta_max"]),
+            fmt(r["paper_theta_min"]),
+            fmt(r["paper_theta_max"]),
+        )
+        for r in an.swing
+    ]
     if rows:
-        out.append(Table(("run", "status", "theta min ours", "theta max ours", "theta min text",
-                          "theta max text"), tuple(rows), caption="Swing ranges [deg]"))
+        out.append(
+            Table(
+                (
+                    "run",
+                    "status",
+                    "theta min ours",
+                    "theta max ours",
+                    "theta min text",
+                    "theta max text",
+                ),
+                tuple(rows),
+                caption="Swing ranges [deg]",
+            )
+        )
     return out
 
 
@@ -502,12 +562,25 @@ def _explain_sensitivity(an: Any) -> list[Block]:
         return []
     rows = []
     for r in an.sensitivity:
-        rows.append((r["title"], r["status"],
-                     *(fmt(r.get(f"maxdev_{o}")) for o in ("psi", "q", "s", "theta")),
-                     *(fmt(r.get(f"ess_{o}")) for o in ("psi", "q", "s", "theta"))))
-    worst = {o: max((r.get(f"maxdev_{o}", math.nan) for r in an.sensitivity
-                     if _finite(r.get(f"maxdev_{o}"))), default=math.nan)
-             for o in ("psi", "q", "s", "theta")}
+        rows.append(
+            (
+                r["title"],
+                r["status"],
+                *(fmt(r.get(f"maxdev_{o}")) for o in ("psi", "q", "s", "theta")),
+                *(fmt(r.get(f"ess_{o}")) for o in ("psi", "q", "s", "theta")),
+            )
+        )
+    worst = {
+        o: max(
+            (
+                r.get(f"maxdev_{o}", math.nan)
+                for r in an.sensitivity
+                if _finite(r.get(f"maxdev_{o}"))
+            ),
+            default=math.nan,
+        )
+        for o in ("psi", "q", "s", "theta")
+    }
     return [
         Heading("Sensitivity (Section 4.3)", 3),
         Para(
@@ -517,9 +590,22 @@ def _explain_sensitivity(an: Any) -> list[Block]:
             f"{fmt(worst['s'])} m, swing {fmt(worst['theta'])} deg. The paper shows this study "
             "only as a figure (Fig. 11), so there is no published number to compare."
         ),
-        Table(("case", "status", "max |d psi| deg", "max |d q| m", "max |d s| m",
-               "max |d theta| deg", "ess psi", "ess q", "ess s", "ess theta"), tuple(rows),
-              caption="Sensitivity: change against the nominal plant"),
+        Table(
+            (
+                "case",
+                "status",
+                "max |d psi| deg",
+                "max |d q| m",
+                "max |d s| m",
+                "max |d theta| deg",
+                "ess psi",
+                "ess q",
+                "ess s",
+                "ess theta",
+            ),
+            tuple(rows),
+            caption="Sensitivity: change against the nominal plant",
+        ),
     ]
 
 
@@ -527,17 +613,24 @@ def _literal_key(r: dict, an: Any) -> tuple[str, str]:
     """(what is measured, 'default -> literal' numbers) for one literal reading."""
     rid = r["id"]
     if rid == "lit-b2-printed":
-        return ("max |change| of psi (deg), q, s (m), theta (deg)",
-                ", ".join(fmt(r.get(f"maxdev_{o}")) for o in ("psi", "q", "s", "theta")))
+        return (
+            "max |change| of psi (deg), q, s (m), theta (deg)",
+            ", ".join(fmt(r.get(f"maxdev_{o}")) for o in ("psi", "q", "s", "theta")),
+        )
     if rid.startswith("lit-phid"):
-        return ("hoist ess [m]: ours -> literal",
-                f"{fmt(r.get('ref_ess_s'))} -> {fmt(r.get('ess_s'))}")
+        return (
+            "hoist ess [m]: ours -> literal",
+            f"{fmt(r.get('ref_ess_s'))} -> {fmt(r.get('ess_s'))}",
+        )
     if rid.startswith("lit-eff80"):
         ctrl = "nfoc" if rid.endswith("nfoc") else "smc"
         lit = _row(an.faults, controller=ctrl, reading="literal Delta") or {}
         e80 = _row(an.faults, controller=ctrl, reading="80 % efficiency") or {}
-        tail = (f"diverged at t = {e80.get('t_fail', math.nan):.2f} s"
-                if e80.get("status") == "diverged" else fmt(e80.get("Af_psi")))
+        tail = (
+            f"diverged at t = {e80.get('t_fail', math.nan):.2f} s"
+            if e80.get("status") == "diverged"
+            else fmt(e80.get("Af_psi"))
+        )
         return ("luff Af [deg]: ours -> literal", f"{fmt(lit.get('Af_psi'))} -> {tail}")
     if rid == "lit-eq43":
         ref = an.results.get(r["reference"])
@@ -547,12 +640,18 @@ def _literal_key(r: dict, an: Any) -> tuple[str, str]:
 
             i = int(np.searchsorted(ref.t, 10.0))
             ref10 = float(ref.x[min(i, ref.n - 1), 1]) * 180 / math.pi
-        return ("luff angle at t = 10 s [deg]: ours -> literal",
-                f"{fmt(ref10)} -> {fmt(r.get('psi_at_10s_deg'))}")
+        return (
+            "luff angle at t = 10 s [deg]: ours -> literal",
+            f"{fmt(ref10)} -> {fmt(r.get('psi_at_10s_deg'))}",
+        )
     if rid == "lit-smc-plus":
-        return ("ess psi (deg), q, s (m): ours -> literal",
-                ", ".join(f"{fmt(r.get(f'ref_ess_{o}'))} -> {fmt(r.get(f'ess_{o}'))}"
-                          for o in ("psi", "q", "s")))
+        return (
+            "ess psi (deg), q, s (m): ours -> literal",
+            ", ".join(
+                f"{fmt(r.get(f'ref_ess_{o}'))} -> {fmt(r.get(f'ess_{o}'))}"
+                for o in ("psi", "q", "s")
+            ),
+        )
     if rid == "lit-caputo-outer":
         ref = an.results.get(r["reference"])
         ref_move = math.nan
@@ -560,10 +659,14 @@ def _literal_key(r: dict, an: Any) -> tuple[str, str]:
             import numpy as np
 
             ref_move = float(np.max(np.abs(ref.x[:, :5] - ref.x[0, :5])))
-        return ("max |x(t) - x(0)| over the run (SI): ours -> literal",
-                f"{fmt(ref_move)} -> {fmt(r.get('max_move'))}")
-    return ("max |change| of psi (deg), q, s (m), theta (deg)",
-            ", ".join(fmt(r.get(f"maxdev_{o}")) for o in ("psi", "q", "s", "theta")))
+        return (
+            "max |x(t) - x(0)| over the run (SI): ours -> literal",
+            f"{fmt(ref_move)} -> {fmt(r.get('max_move'))}",
+        )
+    return (
+        "max |change| of psi (deg), q, s (m), theta (deg)",
+        ", ".join(fmt(r.get(f"maxdev_{o}")) for o in ("psi", "q", "s", "theta")),
+    )
 
 
 def _explain_literal(an: Any) -> list[Block]:
@@ -581,8 +684,11 @@ def _explain_literal(an: Any) -> list[Block]:
             "and compares it with the same run under our resolution (spec section 2, items "
             "in brackets); the reasons for each resolution are in the specification."
         ),
-        Table(("reading", "run", "status", "quantity", "value"), tuple(rows),
-              caption="Literal readings"),
+        Table(
+            ("reading", "run", "status", "quantity", "value"),
+            tuple(rows),
+            caption="Literal readings",
+        ),
     ]
 
 
@@ -605,15 +711,21 @@ def paper_report(an: Any) -> list[Block]:
         ),
     ]
     if an.quick:
-        blocks.append(Para(
-            "**Quick mode**: coarser controller period than the paper's scenario, for a first "
-            "look; numbers differ from the full run in their later digits."
-        ))
+        blocks.append(
+            Para(
+                "**Quick mode**: coarser controller period than the paper's scenario, for a first "
+                "look; numbers differ from the full run in their later digits."
+            )
+        )
     if errors:
-        blocks.append(Para("Runs that failed (reported, the others went on): " + "; ".join(
-            f"`{o.id}`: {o.message.splitlines()[0]}" for o in errors)))
+        blocks.append(
+            Para(
+                "Runs that failed (reported, the others went on): "
+                + "; ".join(f"`{o.id}`: {o.message.splitlines()[0]}" for o in errors)
+            )
+        )
     blocks += comparison_blocks(an, 3)
-    blocks += comparison_blocks(an, 4)[1:]
+    blocks += comparison_blocks(an, 4, definitions=False)
     blocks.append(Heading("Figures", 2))
     for _stem, caption, png, svg in an.figures:
         blocks.append(Figure(png, caption, svg))
@@ -629,18 +741,20 @@ def paper_report(an: Any) -> list[Block]:
     blocks += _explain_literal(an)
     blocks += [
         Heading("Files", 2),
-        Bullets((
-            "`runs/<id>/timeseries.csv` (+ `.parquet`): t, the ten states, the inputs, the "
-            "sliding variables and Lhat of every run (SI units, angles in rad)",
-            "`runs/<id>/scenario.toml`, `scenario.json`: the resolved configuration (load with "
-            "`telecrane.config.load_scenario` or `telecrane simulate FILE`)",
-            "`runs/<id>/metrics.json`, `tables/run_metrics.csv`: every metric of every run",
-            "`tables/table3.csv`, `table4.csv` (+ `.md`): the tables above in long form",
-            "`tables/closed_form.csv`, `literal_readings.csv`, `sensitivity.csv`, "
-            "`estimator.csv`, `fault_readings.csv`, `swing.csv`: the numbers of the "
-            "explanations",
-            "`figures/*.png`, `*.svg`; `summary.csv`: status and wall time of every run; "
-            "`reproduce.json`: the run list with every resolved scenario",
-        )),
+        Bullets(
+            (
+                "`runs/<id>/timeseries.csv` (+ `.parquet`): t, the ten states, the inputs, the "
+                "sliding variables and Lhat of every run (SI units, angles in rad)",
+                "`runs/<id>/scenario.toml`, `scenario.json`: the resolved configuration (load with "
+                "`telecrane.config.load_scenario` or `telecrane simulate FILE`)",
+                "`runs/<id>/metrics.json`, `tables/run_metrics.csv`: every metric of every run",
+                "`tables/table3.csv`, `table4.csv` (+ `.md`): the tables above in long form",
+                "`tables/closed_form.csv`, `literal_readings.csv`, `sensitivity.csv`, "
+                "`estimator.csv`, `fault_readings.csv`, `swing.csv`: the numbers of the "
+                "explanations",
+                "`figures/*.png`, `*.svg`; `summary.csv`: status and wall time of every run; "
+                "`reproduce.json`: the run list with every resolved scenario",
+            )
+        ),
     ]
     return blocks

@@ -61,7 +61,7 @@ __all__ = [
 #: File that marks a folder as written by ``telecrane reproduce`` (``--force`` only deletes such).
 MARKER = ".telecrane-reproduce"
 #: Controller period of ``--quick`` (the full run uses the scenario's 1 ms).
-QUICK_TS = 4e-3
+QUICK_TS = 1e-2
 
 OUTPUTS = ("psi", "q", "s", "theta")
 _IDX = {"phi": 0, "psi": 1, "q": 2, "s": 3, "theta": 4}
@@ -118,49 +118,133 @@ def build_plan() -> list[RunSpec]:
     for alpha in (1.0, 0.95, 0.9):
         for d in dists:
             plan.append(
-                RunSpec(_main_id("nfoc", alpha, d), "main", f"NFOC alpha = {alpha:g}, {d}",
-                        "nfoc", alpha, d)
+                RunSpec(
+                    _main_id("nfoc", alpha, d),
+                    "main",
+                    f"NFOC alpha = {alpha:g}, {d}",
+                    "nfoc",
+                    alpha,
+                    d,
+                )
             )
-    for ctrl, title in (("smc", "SMC (60)"), ("pid", "PID (59) as printed"),
-                        ("pid-stabilised", "stabilised PID (ours)")):
+    for ctrl, title in (
+        ("smc", "SMC (60)"),
+        ("pid", "PID (59) as printed"),
+        ("pid-stabilised", "stabilised PID (ours)"),
+    ):
         for d in dists:
             plan.append(RunSpec(_main_id(ctrl, None, d), "main", f"{title}, {d}", ctrl, None, d))
     ref095 = _main_id("nfoc", 0.95, "wind+faults")
     for case, unc in SENSITIVITY_CASES.items():
         desc = ", ".join(f"{k} {100 * v:+g} %" for k, v in unc.items())
         plan.append(
-            RunSpec(f"sens-{case}", "sensitivity", f"NFOC alpha = 0.95, wf, {case}: {desc}",
-                    "nfoc", 0.95, "wind+faults", tuple(unc.items()), reference=ref095)
+            RunSpec(
+                f"sens-{case}",
+                "sensitivity",
+                f"NFOC alpha = 0.95, wf, {case}: {desc}",
+                "nfoc",
+                0.95,
+                "wind+faults",
+                tuple(unc.items()),
+                reference=ref095,
+            )
         )
     for alpha in (1.0, 0.95):
         plan.append(
-            RunSpec(f"noest-a{alpha:g}-wf", "estimator",
-                    f"NFOC alpha = {alpha:g}, wf, without estimator (Lhat = 0)", "nfoc", alpha,
-                    "wind+faults", overrides=(("controller.use_estimator", False),),
-                    reference=_main_id("nfoc", alpha, "wind+faults"))
+            RunSpec(
+                f"noest-a{alpha:g}-wf",
+                "estimator",
+                f"NFOC alpha = {alpha:g}, wf, without estimator (Lhat = 0)",
+                "nfoc",
+                alpha,
+                "wind+faults",
+                overrides=(("controller.use_estimator", False),),
+                reference=_main_id("nfoc", alpha, "wind+faults"),
+            )
         )
     n1 = _main_id("nfoc", 1.0, "none")
     lit = [
-        ("lit-b2-printed", "printed b2 (2 mt + mp) q [item 1]", "nfoc", 1.0, "none",
-         (("model_options.b2_corrected", False),), n1),
-        ("lit-phid-paper-nfoc", "phi_d = 2a/Rh, NFOC [item 5]", "nfoc", 1.0, "none",
-         (("phi_d_mode", "paper"),), n1),
-        ("lit-phid-paper-smc", "phi_d = 2a/Rh, SMC [item 5]", "smc", None, "none",
-         (("phi_d_mode", "paper"),), _main_id("smc", None, "none")),
-        ("lit-eff80-nfoc", "80 % luff-efficiency fault, NFOC [item 8]", "nfoc", 1.0,
-         "wind+faults", (("faults.luff_fault_mode", "efficiency80"),),
-         _main_id("nfoc", 1.0, "wind+faults")),
-        ("lit-eff80-smc", "80 % luff-efficiency fault, SMC [item 8]", "smc", None,
-         "wind+faults", (("faults.luff_fault_mode", "efficiency80"),),
-         _main_id("smc", None, "wind+faults")),
-        ("lit-eq43", "literal (43), no model term [item 18]", "nfoc", 1.0, "none",
-         (("controller.use_model", False),), n1),
-        ("lit-smc-plus", "SMC with +K sgn s as printed [item 22]", "smc", None, "none",
-         (("controller.sign", "+"),), _main_id("smc", None, "none")),
-        ("lit-springref", "printed spring references [items 3-4]", "nfoc", 1.0, "none",
-         (("model_options.spring_ref", "nominal"),), n1),
-        ("lit-caputo-outer", "Caputo outer D^{2(1-alpha)}, alpha = 0.9 [item 17]", "nfoc", 0.9,
-         "none", (("controller.outer", "caputo"),), _main_id("nfoc", 0.9, "none")),
+        (
+            "lit-b2-printed",
+            "printed b2 (2 mt + mp) q [item 1]",
+            "nfoc",
+            1.0,
+            "none",
+            (("model_options.b2_corrected", False),),
+            n1,
+        ),
+        (
+            "lit-phid-paper-nfoc",
+            "phi_d = 2a/Rh, NFOC [item 5]",
+            "nfoc",
+            1.0,
+            "none",
+            (("phi_d_mode", "paper"),),
+            n1,
+        ),
+        (
+            "lit-phid-paper-smc",
+            "phi_d = 2a/Rh, SMC [item 5]",
+            "smc",
+            None,
+            "none",
+            (("phi_d_mode", "paper"),),
+            _main_id("smc", None, "none"),
+        ),
+        (
+            "lit-eff80-nfoc",
+            "80 % luff-efficiency fault, NFOC [item 8]",
+            "nfoc",
+            1.0,
+            "wind+faults",
+            (("faults.luff_fault_mode", "efficiency80"),),
+            _main_id("nfoc", 1.0, "wind+faults"),
+        ),
+        (
+            "lit-eff80-smc",
+            "80 % luff-efficiency fault, SMC [item 8]",
+            "smc",
+            None,
+            "wind+faults",
+            (("faults.luff_fault_mode", "efficiency80"),),
+            _main_id("smc", None, "wind+faults"),
+        ),
+        (
+            "lit-eq43",
+            "literal (43), no model term [item 18]",
+            "nfoc",
+            1.0,
+            "none",
+            (("controller.use_model", False),),
+            n1,
+        ),
+        (
+            "lit-smc-plus",
+            "SMC with +K sgn s as printed [item 22]",
+            "smc",
+            None,
+            "none",
+            (("controller.sign", "+"),),
+            _main_id("smc", None, "none"),
+        ),
+        (
+            "lit-springref",
+            "printed spring references [items 3-4]",
+            "nfoc",
+            1.0,
+            "none",
+            (("model_options.spring_ref", "nominal"),),
+            n1,
+        ),
+        (
+            "lit-caputo-outer",
+            "Caputo outer D^{2(1-alpha)}, alpha = 0.9 [item 17]",
+            "nfoc",
+            0.9,
+            "none",
+            (("controller.outer", "caputo"),),
+            _main_id("nfoc", 0.9, "none"),
+        ),
     ]
     for rid, title, ctrl, alpha, d, ov, ref in lit:
         plan.append(RunSpec(rid, "literal", title, ctrl, alpha, d, overrides=ov, reference=ref))
@@ -346,8 +430,11 @@ def _execute(
                     try:
                         r = fut.result()
                     except Exception as exc:  # e.g. a worker killed by the OS
-                        r = {"id": spec.id, "status": "error",
-                             "message": f"worker failed: {type(exc).__name__}: {exc}"}
+                        r = {
+                            "id": spec.id,
+                            "status": "error",
+                            "message": f"worker failed: {type(exc).__name__}: {exc}",
+                        }
                     prog.update(task, total=1, completed=1, visible=False)
                     record(spec, r)
                     prog.advance(overall)
@@ -372,7 +459,9 @@ def _ml(z: np.ndarray, a: float) -> np.ndarray:
 def _gl_linear(alpha: float, lam: float, y0: float, f: np.ndarray, h: float) -> np.ndarray:
     """Solve Caputo D^alpha y + lam y = f(t), y(0) = y0, by implicit Grünwald-Letnikov.
 
-    First order in h; alpha = 1 is backward Euler. ``f`` is sampled at ``t_k = k h``.
+    First order in h; alpha = 1 is backward Euler. ``f`` is sampled at ``t_k = k h``. The
+    O(n^2) history sum runs in a compiled kernel (:func:`_gl_linear_nb`); this function is
+    the readable entry point.
     """
     n = f.size
     w = np.empty(n)
@@ -380,11 +469,33 @@ def _gl_linear(alpha: float, lam: float, y0: float, f: np.ndarray, h: float) -> 
     for j in range(1, n):
         w[j] = w[j - 1] * (1.0 - (alpha + 1.0) / j)
     z = np.zeros(n)
-    ha = h**-alpha
-    for k in range(1, n):
-        hist = float(np.dot(w[1 : k + 1], z[k - 1 :: -1])) if k else 0.0
-        z[k] = (f[k] - lam * y0 - ha * hist) / (ha + lam)
+    _gl_linear_nb(
+        w,
+        np.ascontiguousarray(f, dtype=np.float64),
+        float(lam),
+        float(y0),
+        float(h) ** -float(alpha),
+        z,
+    )
     return z + y0
+
+
+def _gl_linear_nb(w, f, lam, y0, ha, z):  # replaced by the compiled kernel below
+    n = f.size
+    for k in range(1, n):
+        hist = 0.0
+        for j in range(1, k + 1):
+            hist += w[j] * z[k - j]
+        z[k] = (f[k] - lam * y0 - ha * hist) / (ha + lam)
+
+
+_gl_linear_py = _gl_linear_nb
+try:
+    import numba as _numba
+
+    _gl_linear_nb = _numba.njit(cache=True)(_gl_linear_py)
+except ImportError:  # pragma: no cover - numba is a dependency
+    pass
 
 
 def closed_form_channel(
@@ -436,6 +547,7 @@ class ReproduceSummary:
     files: list[Path] = field(default_factory=list)
     wall_time: float = float("nan")
     quick: bool = False
+    timings: dict[str, float] = field(default_factory=dict)
 
     @property
     def n_failed(self) -> int:
@@ -516,9 +628,7 @@ def reproduce(
         "Ts": Ts,
         "engine": engine,
         "workers": workers,
-        "runs": [
-            {**asdict(s), "scenario": d} for s, d in jobs
-        ],
+        "runs": [{**asdict(s), "scenario": d} for s, d in jobs],
         "unresolved": {k: v.message for k, v in outcomes.items()},
     }
     (out_dir / "reproduce.json").write_text(json.dumps(_json_safe(config), indent=1) + "\n")
@@ -528,11 +638,26 @@ def reproduce(
             f"Ts = {Ts if Ts is not None else 'scenario default (1 ms)'}"
             f"{' (quick)' if quick else ''} -> {out_dir}"
         )
+    timings: dict[str, float] = {"resolve": time.perf_counter() - t_start}
+    t0 = time.perf_counter()
     outcomes.update(_execute(jobs, runs_dir, workers, engine, progress, console))
+    timings["runs"] = time.perf_counter() - t0
 
-    files = analyse_and_write(out_dir, plan, outcomes, quick=quick, Ts=Ts,
-                              docs_figures=docs_figures, console=console if progress else None)
+    files = analyse_and_write(
+        out_dir,
+        plan,
+        outcomes,
+        quick=quick,
+        Ts=Ts,
+        docs_figures=docs_figures,
+        console=console if progress else None,
+        workers=workers,
+        timings=timings,
+    )
     summary = ReproduceSummary(out_dir, outcomes, files, time.perf_counter() - t_start, quick)
+    summary.timings = dict(timings, total=summary.wall_time)
+    config["timings_s"] = summary.timings
+    (out_dir / "reproduce.json").write_text(json.dumps(_json_safe(config), indent=1) + "\n")
     _write_summary_csv(out_dir / "summary.csv", plan, outcomes)
     if progress:
         _print_summary(console, plan, outcomes, summary)
@@ -552,14 +677,25 @@ def _json_safe(v: Any) -> Any:
 def _write_summary_csv(path: Path, plan: Sequence[RunSpec], outcomes: Mapping[str, RunOutcome]):
     with open(path, "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
-        w.writerow(["id", "group", "title", "status", "t_fail", "wall_time_s", "sim_time_s",
-                    "message"])
+        w.writerow(
+            ["id", "group", "title", "status", "t_fail", "wall_time_s", "sim_time_s", "message"]
+        )
         for s in plan:
             o = outcomes.get(s.id)
             if o is None:
                 continue
-            w.writerow([s.id, s.group, s.title, o.status, o.t_fail, f"{o.wall_time:.3f}",
-                        f"{o.sim_time:.3f}", o.message.splitlines()[0] if o.message else ""])
+            w.writerow(
+                [
+                    s.id,
+                    s.group,
+                    s.title,
+                    o.status,
+                    o.t_fail,
+                    f"{o.wall_time:.3f}",
+                    f"{o.sim_time:.3f}",
+                    o.message.splitlines()[0] if o.message else "",
+                ]
+            )
 
 
 def _print_summary(console: Any, plan, outcomes, summary: ReproduceSummary) -> None:
@@ -583,7 +719,9 @@ def _print_summary(console: Any, plan, outcomes, summary: ReproduceSummary) -> N
     console.print(
         f"{len(outcomes)} runs, {summary.n_failed} errors, "
         f"{sum(o.status == 'diverged' for o in outcomes.values())} diverged; "
-        f"{summary.wall_time:.1f} s in all. Report: {summary.out / 'report.md'}"
+        f"{summary.wall_time:.1f} s in all ("
+        + ", ".join(f"{k} {v:.1f} s" for k, v in summary.timings.items() if k != "total")
+        + f"). Report: {summary.out / 'report.md'}"
     )
 
 
@@ -840,12 +978,18 @@ def analyse_faults(results: Mapping[str, Any]) -> list[dict]:
     rows = []
     for ctrl, alpha, lit_id in (("nfoc", 1.0, "lit-eff80-nfoc"), ("smc", None, "lit-eff80-smc")):
         wind = results.get(_main_id(ctrl, alpha, "wind"))
-        for reading, rid in (("literal Delta", _main_id(ctrl, alpha, "wind+faults")),
-                             ("80 % efficiency", lit_id)):
+        for reading, rid in (
+            ("literal Delta", _main_id(ctrl, alpha, "wind+faults")),
+            ("80 % efficiency", lit_id),
+        ):
             res = results.get(rid)
-            row = {"controller": ctrl, "reading": reading, "run": rid,
-                   "status": "missing" if res is None else res.status,
-                   "t_fail": math.nan if res is None else float(res.t_fail)}
+            row = {
+                "controller": ctrl,
+                "reading": reading,
+                "run": rid,
+                "status": "missing" if res is None else res.status,
+                "t_fail": math.nan if res is None else float(res.t_fail),
+            }
             if res is not None and _usable(wind) and res.n >= 2:
                 dev = disturbance_deviation(res, wind, _fault_on(res), "Af")
                 for o in OUTPUTS:
@@ -862,8 +1006,14 @@ def analyse_swing(results: Mapping[str, Any]) -> list[dict]:
     from telecrane.paper_data import TEXT_SWING_RANGES
 
     rows = []
-    for ctrl, alpha in (("nfoc", 1.0), ("nfoc", 0.95), ("nfoc", 0.9), ("smc", None),
-                        ("pid", None), ("pid-stabilised", None)):
+    for ctrl, alpha in (
+        ("nfoc", 1.0),
+        ("nfoc", 0.95),
+        ("nfoc", 0.9),
+        ("smc", None),
+        ("pid", None),
+        ("pid-stabilised", None),
+    ):
         for d in ("none", "wind+faults"):
             rid = _main_id(ctrl, alpha, d)
             res = results.get(rid)
@@ -871,12 +1021,16 @@ def analyse_swing(results: Mapping[str, Any]) -> list[dict]:
                 continue
             th = res.x[:, 4][np.isfinite(res.x[:, 4])] * _DEG
             tr = TEXT_SWING_RANGES.get("pid" if ctrl.startswith("pid") else ctrl)
-            rows.append({
-                "run": rid, "status": res.status,
-                "theta_min": float(th.min()), "theta_max": float(th.max()),
-                "paper_theta_min": tr.theta_min if tr else math.nan,
-                "paper_theta_max": tr.theta_max if tr else math.nan,
-            })
+            rows.append(
+                {
+                    "run": rid,
+                    "status": res.status,
+                    "theta_min": float(th.min()),
+                    "theta_max": float(th.max()),
+                    "paper_theta_min": tr.theta_min if tr else math.nan,
+                    "paper_theta_max": tr.theta_max if tr else math.nan,
+                }
+            )
     return rows
 
 
@@ -914,8 +1068,13 @@ def load_results(runs_dir: Path, ids: Sequence[str]) -> dict[str, Any]:
     return out
 
 
-def analyse(out_dir: Path, plan: Sequence[RunSpec], outcomes: Mapping[str, RunOutcome],
-            quick: bool = False, Ts: float | None = None) -> Analysis:
+def analyse(
+    out_dir: Path,
+    plan: Sequence[RunSpec],
+    outcomes: Mapping[str, RunOutcome],
+    quick: bool = False,
+    Ts: float | None = None,
+) -> Analysis:
     """Load the saved runs of ``out_dir/runs`` and compute every table of the report."""
     results = load_results(out_dir / "runs", [s.id for s in plan])
     ts_used = Ts
@@ -943,27 +1102,30 @@ def analyse(out_dir: Path, plan: Sequence[RunSpec], outcomes: Mapping[str, RunOu
 # --------------------------------------------------------------------------------------------
 # Figures
 # --------------------------------------------------------------------------------------------
-def make_figures(an: Analysis, fig_dir: Path) -> None:
-    """Draw the equivalents of Figs. 2-13 (and three of ours) into ``fig_dir``."""
-    from telecrane import plotting as P
+@dataclass(frozen=True)
+class FigureSpec:
+    """One figure: what to draw (``kind``) from which runs (label -> run id)."""
 
-    R = an.results
+    stem: str
+    caption: str
+    kind: str
+    runs: tuple[tuple[str, str], ...]
+    baselines: tuple[tuple[str, str], ...] = ()
+    reference: str | None = None
+    names: tuple[str, ...] = ()
+    signal: str = ""
+    title: str = ""
+
+
+def figure_specs(available: set[str]) -> tuple[list[FigureSpec], list[str]]:
+    """The figures of the report (Figs. 2-13 equivalents and ours), given the runs present.
+
+    Returns the specs that can be drawn and a note for each one that cannot.
+    """
     alphas = (1.0, 0.95, 0.9)
-
-    def pick(ids: Mapping[str, str]) -> dict[str, Any]:
-        return {lab: R[i] for lab, i in ids.items() if i in R}
-
-    wf = pick({f"alpha = {a:g}": _main_id("nfoc", a, "wind+faults") for a in alphas})
-    none = pick({f"alpha = {a:g}": _main_id("nfoc", a, "none") for a in alphas})
-
-    def save(stem: str, caption: str, make: Callable[[], Any], needed: Mapping) -> None:
-        if not needed:
-            an.missing_figures.append(f"{stem}: no run available")
-            return
-        fig = make()
-        png, svg = P.save_figure(fig, fig_dir, stem)
-        an.figures.append((stem, caption, png, svg))
-
+    wf = tuple((f"alpha = {a:g}", _main_id("nfoc", a, "wind+faults")) for a in alphas)
+    none = tuple((f"alpha = {a:g}", _main_id("nfoc", a, "none")) for a in alphas)
+    specs: list[FigureSpec] = []
     caps = {
         "phi": ("fig02_drum_rotation", "Fig. 2 equivalent: rotation of the hoisting drum"),
         "psi": ("fig03_boom_luff", "Fig. 3 equivalent: luffing angle of the boom"),
@@ -972,83 +1134,278 @@ def make_figures(an: Analysis, fig_dir: Path) -> None:
         "theta": ("fig06_payload_swing", "Fig. 6 equivalent: payload swing"),
     }
     for name, (stem, cap) in caps.items():
-        save(stem, f"{cap}. NFOC at three orders with wind (shaded) and faults (dotted onsets); "
-             "lower panel: deviation from the undisturbed run.",
-             lambda name=name: P.figure_output_cases(wf, name, baselines=none), wf)
-    for name, stem, cap in (("Mh", "fig07_drum_torque", "Fig. 7 equivalent: drum torque"),
-                            ("Fl", "fig08_luff_force", "Fig. 8 equivalent: luff-cylinder force"),
-                            ("Fe", "fig09_telescopic_force",
-                             "Fig. 9 equivalent: telescopic-cylinder force")):
-        save(stem, f"{cap} (NFOC, wind and faults); right: the start-up.",
-             lambda name=name: P.figure_inputs(wf, name), wf)
-    save("fig10_estimator", "Fig. 10 equivalent: estimator output Lhat (NFOC, wind and faults).",
-         lambda: P.figure_lhat(wf), wf)
-    sens = pick({"nominal parameters": _main_id("nfoc", 0.95, "wind+faults"),
-                 "case 1 (mp +100 %, bp -20 %, bl +10 %, be -10 %)": "sens-case1",
-                 "case 2 (mp -50 %, bp +20 %, bl -20 %, be +5 %)": "sens-case2"})
-    save("fig11_robustness",
-         "Fig. 11 equivalent: robustness of the outputs to parameter changes (NFOC alpha = 0.95, "
-         "wind and faults).",
-         lambda: P.figure_outputs_grid(sens, ("psi", "q", "s", "theta"),
-                                       "Robustness of outputs (Section 4.3)"), sens)
-    ref095 = R.get(_main_id("nfoc", 0.95, "wind+faults"))
-    sens_only = {k: v for k, v in sens.items() if k != "nominal parameters"}
-    if ref095 is not None and sens_only:
-        save("fig11b_robustness_deviation",
-             "Fig. 11 complement: difference of each varied plant from the nominal one.",
-             lambda: P.figure_deviation_overlay(sens_only, ref095, title="Output change under "
-                                                "parameter variation (alpha = 0.95)"), sens_only)
-    pid = pick({"PID (59) as printed": "pid-none", "stabilised PID (ours)": "pid-stabilised-none",
-                "stabilised PID, wind + faults": "pid-stabilised-wf"})
-    save("fig12_pid", "Fig. 12 equivalent: crane responses under the PID (59) as printed (it "
-         "diverges; drawn up to the divergence) and our stabilised PID.",
-         lambda: P.figure_outputs_grid(pid, title="Crane responses using the extended PID"), pid)
-    smc = pick({"SMC, no disturbance": "smc-none", "SMC, wind": "smc-wind",
-                "SMC, wind + faults": "smc-wf"})
-    save("fig13_smc", "Fig. 13 equivalent: crane responses under the extended SMC (60).",
-         lambda: P.figure_outputs_grid(smc, title="Crane responses using the extended SMC"), smc)
-    lit = pick({"our resolution": _main_id("nfoc", 1.0, "none"),
-                "printed b2": "lit-b2-printed", "phi_d = 2a/Rh": "lit-phid-paper-nfoc",
-                "literal (43)": "lit-eq43", "printed spring references": "lit-springref"})
-    save("fig14_literal_readings",
-         "Ours: the paper's literal readings (NFOC alpha = 1, no disturbance) against our "
-         "resolution.",
-         lambda: P.figure_outputs_grid(lit, title="Literal readings vs resolution"), lit)
-    f80 = pick({"NFOC, literal Delta": _main_id("nfoc", 1.0, "wind+faults"),
-                "NFOC, 80 % luff fault": "lit-eff80-nfoc",
-                "SMC, literal Delta": "smc-wf", "SMC, 80 % luff fault": "lit-eff80-smc"})
-    save("fig15_fault_readings",
-         "Ours: the two readings of the luff fault (8) under wind and faults.",
-         lambda: P.figure_outputs_grid(f80, ("psi", "q", "s", "theta"),
-                                       "Luff fault: literal Delta vs 80 % efficiency loss"), f80)
-    if an.closed_form:
-        save("fig16_closed_form",
-             "Ours: measured sliding variables and tracking errors against the closed-form "
-             "Mittag-Leffler prediction (undisturbed runs).",
-             lambda: _figure_closed_form(an), an.closed_form)
+        specs.append(
+            FigureSpec(
+                stem,
+                f"{cap}. NFOC at three orders with wind (shaded) and faults (dotted onsets); "
+                "lower panel: deviation from the undisturbed run.",
+                "output_cases",
+                wf,
+                baselines=none,
+                signal=name,
+            )
+        )
+    for name, stem, cap in (
+        ("Mh", "fig07_drum_torque", "Fig. 7 equivalent: drum torque"),
+        ("Fl", "fig08_luff_force", "Fig. 8 equivalent: luff-cylinder force"),
+        ("Fe", "fig09_telescopic_force", "Fig. 9 equivalent: telescopic-cylinder force"),
+    ):
+        specs.append(
+            FigureSpec(
+                stem,
+                f"{cap} (NFOC, wind and faults); right: the start-up.",
+                "inputs",
+                wf,
+                signal=name,
+            )
+        )
+    specs.append(
+        FigureSpec(
+            "fig10_estimator",
+            "Fig. 10 equivalent: estimator output Lhat (NFOC, wind and faults).",
+            "lhat",
+            wf,
+        )
+    )
+    sens = (
+        ("nominal parameters", _main_id("nfoc", 0.95, "wind+faults")),
+        ("case 1 (mp +100 %, bp -20 %, bl +10 %, be -10 %)", "sens-case1"),
+        ("case 2 (mp -50 %, bp +20 %, bl -20 %, be +5 %)", "sens-case2"),
+    )
+    four = ("psi", "q", "s", "theta")
+    specs.append(
+        FigureSpec(
+            "fig11_robustness",
+            "Fig. 11 equivalent: robustness of the outputs "
+            "to parameter changes (NFOC alpha = 0.95, wind and faults).",
+            "grid",
+            sens,
+            names=four,
+            title="Robustness of outputs (Section 4.3)",
+        )
+    )
+    specs.append(
+        FigureSpec(
+            "fig11b_robustness_deviation",
+            "Fig. 11 complement: difference of each varied plant from the nominal one.",
+            "deviation",
+            sens[1:],
+            reference=sens[0][1],
+            names=four,
+            title="Output change under parameter variation (alpha = 0.95)",
+        )
+    )
+    specs.append(
+        FigureSpec(
+            "fig12_pid",
+            "Fig. 12 equivalent: crane responses under the PID (59) as printed and our "
+            "stabilised PID (a diverged run is drawn up to its divergence).",
+            "grid",
+            (
+                ("PID (59) as printed", "pid-none"),
+                ("stabilised PID (ours)", "pid-stabilised-none"),
+                ("stabilised PID, wind + faults", "pid-stabilised-wf"),
+            ),
+            names=("phi", "psi", "q", "s", "theta"),
+            title="Crane responses using the extended PID",
+        )
+    )
+    specs.append(
+        FigureSpec(
+            "fig13_smc",
+            "Fig. 13 equivalent: crane responses under the extended SMC (60).",
+            "grid",
+            (
+                ("SMC, no disturbance", "smc-none"),
+                ("SMC, wind", "smc-wind"),
+                ("SMC, wind + faults", "smc-wf"),
+            ),
+            names=("phi", "psi", "q", "s", "theta"),
+            title="Crane responses using the extended SMC",
+        )
+    )
+    specs.append(
+        FigureSpec(
+            "fig14_literal_readings",
+            "Ours: the paper's literal readings (NFOC alpha = 1, no "
+            "disturbance) against our resolution.",
+            "grid",
+            (
+                ("our resolution", _main_id("nfoc", 1.0, "none")),
+                ("printed b2", "lit-b2-printed"),
+                ("phi_d = 2a/Rh", "lit-phid-paper-nfoc"),
+                ("literal (43)", "lit-eq43"),
+                ("printed spring references", "lit-springref"),
+            ),
+            names=("phi", "psi", "q", "s", "theta"),
+            title="Literal readings vs resolution",
+        )
+    )
+    specs.append(
+        FigureSpec(
+            "fig15_fault_readings",
+            "Ours: the two readings of the luff fault (8) under wind and faults.",
+            "grid",
+            (
+                ("NFOC, literal Delta", _main_id("nfoc", 1.0, "wind+faults")),
+                ("NFOC, 80 % luff fault", "lit-eff80-nfoc"),
+                ("SMC, literal Delta", "smc-wf"),
+                ("SMC, 80 % luff fault", "lit-eff80-smc"),
+            ),
+            names=four,
+            title="Luff fault: literal Delta vs 80 % efficiency loss",
+        )
+    )
+    specs.append(
+        FigureSpec(
+            "fig16_closed_form",
+            "Ours: measured sliding variables and tracking errors against the "
+            "closed-form Mittag-Leffler prediction (undisturbed runs).",
+            "closed_form",
+            none,
+        )
+    )
+    ok, missing = [], []
+    for sp in specs:
+        present = tuple((lab, rid) for lab, rid in sp.runs if rid in available)
+        if not present or (sp.reference is not None and sp.reference not in available):
+            missing.append(f"{sp.stem}: its runs are missing")
+            continue
+        absent = [rid for _, rid in sp.runs if rid not in available]
+        if absent:
+            missing.append(f"{sp.stem}: drawn without {absent}")
+        ok.append(
+            FigureSpec(
+                sp.stem,
+                sp.caption,
+                sp.kind,
+                present,
+                tuple(b for b in sp.baselines if b[1] in available),
+                sp.reference,
+                sp.names,
+                sp.signal,
+                sp.title,
+            )
+        )
+    return ok, missing
 
 
-def _figure_closed_form(an: Analysis):
+def draw_figure(
+    spec: FigureSpec,
+    runs_dir: str | Path,
+    fig_dir: str | Path,
+    results: Mapping[str, Any] | None = None,
+    closed_form: Sequence[dict] | None = None,
+) -> tuple[str, str, Path, Path]:
+    """Draw one figure from the saved runs (loaded unless ``results`` holds them).
+
+    ``closed_form`` passes rows of :func:`analyse_closed_form` already computed.
+    """
+    from telecrane import plotting as P
+
+    runs_dir = Path(runs_dir)
+    ids = {rid for _, rid in spec.runs} | {rid for _, rid in spec.baselines}
+    if spec.reference:
+        ids.add(spec.reference)
+    R = dict(results) if results is not None else load_results(runs_dir, sorted(ids))
+    runs = {lab: R[rid] for lab, rid in spec.runs if rid in R}
+    base = {lab: R[rid] for lab, rid in spec.baselines if rid in R}
+    if spec.kind == "output_cases":
+        fig = P.figure_output_cases(runs, spec.signal, baselines=base or None)
+    elif spec.kind == "inputs":
+        fig = P.figure_inputs(runs, spec.signal)
+    elif spec.kind == "lhat":
+        fig = P.figure_lhat(runs)
+    elif spec.kind == "grid":
+        fig = P.figure_outputs_grid(runs, spec.names, spec.title)
+    elif spec.kind == "deviation":
+        fig = P.figure_deviation_overlay(runs, R[spec.reference], spec.names, spec.title)
+    elif spec.kind == "closed_form":
+        rows = closed_form if closed_form is not None else analyse_closed_form(R)
+        fig = _figure_closed_form(rows, R)
+    else:
+        raise ConfigError(f"draw_figure: unknown kind {spec.kind!r}")
+    png, svg = P.save_figure(fig, fig_dir, spec.stem)
+    return spec.stem, spec.caption, png, svg
+
+
+def _draw_worker(spec: FigureSpec, runs_dir: str, fig_dir: str, cf: Any = None) -> tuple:
+    try:
+        return draw_figure(spec, runs_dir, fig_dir, closed_form=cf)
+    except Exception as exc:  # a failed figure is reported, the others go on
+        return (spec.stem, f"{type(exc).__name__}: {exc}", None, None)
+
+
+def make_figures(an: Analysis, fig_dir: Path, workers: int = 1) -> None:
+    """Draw every figure of :func:`figure_specs` into ``fig_dir`` (in parallel if asked)."""
+    specs, missing = figure_specs(set(an.results))
+    an.missing_figures.extend(missing)
+    runs_dir = an.out / "runs"
+    if workers <= 1 or len(specs) < 2:
+        done = [
+            _draw_worker_local(sp, runs_dir, fig_dir, an.results, an.closed_form) for sp in specs
+        ]
+    else:
+        cf = [an.closed_form if sp.kind == "closed_form" else None for sp in specs]
+        with ProcessPoolExecutor(max_workers=workers) as ex:
+            done = list(
+                ex.map(
+                    _draw_worker,
+                    specs,
+                    [str(runs_dir)] * len(specs),
+                    [str(fig_dir)] * len(specs),
+                    cf,
+                )
+            )
+    for stem, caption, png, svg in done:
+        if png is None:
+            an.missing_figures.append(f"{stem}: failed ({caption})")
+        else:
+            an.figures.append((stem, caption, Path(png), Path(svg)))
+
+
+def _draw_worker_local(spec, runs_dir, fig_dir, results, cf) -> tuple:
+    try:
+        return draw_figure(spec, runs_dir, fig_dir, results, closed_form=cf)
+    except Exception as exc:
+        return (spec.stem, f"{type(exc).__name__}: {exc}", None, None)
+
+
+def _figure_closed_form(rows: Sequence[dict], results: Mapping[str, Any]):
     from matplotlib.figure import Figure
+
+    from telecrane import plotting as P
 
     fig = Figure(figsize=(10.0, 6.4), layout="constrained")
     axes = fig.subplots(2, 2, squeeze=False)
     colours = {1.0: "#1f77b4", 0.95: "#d62728", 0.9: "#2ca02c"}
-    for row in an.closed_form:
-        res = an.results[row["run"]]
+    dec = P.decimate
+    for row in rows:
+        res = results[row["run"]]
         pred = row["_pred"]
         j = 0 if row["output"] == "psi" else 1
         ch = 1 if row["output"] == "psi" else 2
         col = colours.get(row["alpha"], "k")
         lab = f"alpha = {row['alpha']:g}"
-        axes[0, j].plot(res.t, res.e[:, ch], color=col, lw=1.4, label=f"{lab}, measured")
-        axes[0, j].plot(pred["t"], pred["e"], color=col, lw=0.9, ls="--", label=f"{lab}, closed form")
+        axes[0, j].plot(*dec(res.t, res.e[:, ch]), color=col, lw=1.4, label=f"{lab}, measured")
+        axes[0, j].plot(
+            *dec(pred["t"], pred["e"]), color=col, lw=0.9, ls="--", label=f"{lab}, closed form"
+        )
         k = _DEG if row["output"] == "psi" else 1.0
         idx = _IDX[row["output"]]
-        axes[1, j].semilogy(res.t, np.abs(res.x[:, idx] - res.ref[idx]) * k + 1e-12, color=col,
-                            lw=1.4, label=f"{lab}, measured")
-        axes[1, j].semilogy(pred["t"], np.abs(pred["ea"]) * k + 1e-12, color=col, lw=0.9,
-                            ls="--", label=f"{lab}, predicted")
+        axes[1, j].semilogy(
+            *dec(res.t, np.abs(res.x[:, idx] - res.ref[idx]) * k + 1e-12),
+            color=col,
+            lw=1.4,
+            label=f"{lab}, measured",
+        )
+        axes[1, j].semilogy(
+            *dec(pred["t"], np.abs(pred["ea"]) * k + 1e-12),
+            color=col,
+            lw=0.9,
+            ls="--",
+            label=f"{lab}, predicted",
+        )
     for j, (name, unit) in enumerate((("luff", "deg"), ("extension", "m"))):
         axes[0, j].set_title(f"sliding variable e, {name} channel")
         axes[0, j].set_ylabel(f"e [{'rad' if unit == 'deg' else 'm'}/s^alpha]")
@@ -1066,14 +1423,21 @@ def write_docs_figure(an: Analysis, directory: str | Path) -> Path | None:
     """Write ``luff_orders.png`` (the Fig. 3 equivalent) for the README; None if impossible."""
     from telecrane import plotting as P
 
-    wf = {f"alpha = {a:g}": an.results[_main_id("nfoc", a, "wind+faults")]
-          for a in (1.0, 0.95, 0.9) if _main_id("nfoc", a, "wind+faults") in an.results}
-    none = {f"alpha = {a:g}": an.results[_main_id("nfoc", a, "none")]
-            for a in (1.0, 0.95, 0.9) if _main_id("nfoc", a, "none") in an.results}
+    wf = {
+        f"alpha = {a:g}": an.results[_main_id("nfoc", a, "wind+faults")]
+        for a in (1.0, 0.95, 0.9)
+        if _main_id("nfoc", a, "wind+faults") in an.results
+    }
+    none = {
+        f"alpha = {a:g}": an.results[_main_id("nfoc", a, "none")]
+        for a in (1.0, 0.95, 0.9)
+        if _main_id("nfoc", a, "none") in an.results
+    }
     if not wf:
         return None
-    fig = P.figure_output_cases(wf, "psi", baselines=none,
-                                title="Boom luff under the neural fractional-order controller")
+    fig = P.figure_output_cases(
+        wf, "psi", baselines=none, title="Boom luff under the neural fractional-order controller"
+    )
     return P.save_figure(fig, directory, "luff_orders", formats=("png",))[0]
 
 
@@ -1094,27 +1458,42 @@ def analyse_and_write(
     Ts: float | None = None,
     docs_figures: str | Path | None = None,
     console: Any = None,
+    workers: int = 1,
+    timings: dict[str, float] | None = None,
 ) -> list[Path]:
-    """Analyse the saved runs and write tables, figures and the report; return the files."""
+    """Analyse the saved runs and write tables, figures and the report; return the files.
+
+    ``timings`` (if given) receives the wall time of the phases ``analysis``, ``figures``
+    and ``report`` in s.
+    """
+    timings = {} if timings is None else timings
     import pandas as pd
 
     from telecrane import report as rep
 
     if console is not None:
         console.print("analysing the saved runs, drawing figures, writing the report ...")
+    t0 = time.perf_counter()
     an = analyse(out_dir, plan, outcomes, quick=quick, Ts=Ts)
+    timings["analysis"] = time.perf_counter() - t0
     tdir = out_dir / "tables"
     tdir.mkdir(exist_ok=True)
     fdir = out_dir / "figures"
-    make_figures(an, fdir)
+    t0 = time.perf_counter()
+    make_figures(an, fdir, workers=workers)
+    timings["figures"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
     files: list[Path] = []
     files += _write_frame(an.table3, tdir / "table3")
     files += _write_frame(an.table4, tdir / "table4")
-    for name, rows in (("closed_form", [{k: v for k, v in r.items() if k != "_pred"}
-                                        for r in an.closed_form]),
-                       ("literal_readings", an.literal), ("sensitivity", an.sensitivity),
-                       ("estimator", an.estimator), ("fault_readings", an.faults),
-                       ("swing", an.swing)):
+    for name, rows in (
+        ("closed_form", [{k: v for k, v in r.items() if k != "_pred"} for r in an.closed_form]),
+        ("literal_readings", an.literal),
+        ("sensitivity", an.sensitivity),
+        ("estimator", an.estimator),
+        ("fault_readings", an.faults),
+        ("swing", an.swing),
+    ):
         files += _write_frame(pd.DataFrame(rows), tdir / name)
     # Every run's metrics as the metrics module computes them from the saved series.
     from telecrane.metrics import summary as metric_summary
@@ -1122,8 +1501,11 @@ def analyse_and_write(
     run_rows = []
     for spec in plan:
         res = an.results.get(spec.id)
-        row = {"id": spec.id, "group": spec.group,
-               "status": outcomes[spec.id].status if spec.id in outcomes else "missing"}
+        row = {
+            "id": spec.id,
+            "group": spec.group,
+            "status": outcomes[spec.id].status if spec.id in outcomes else "missing",
+        }
         if res is not None:
             row.update(metric_summary(res))
         run_rows.append(row)
@@ -1145,6 +1527,7 @@ def analyse_and_write(
     files += [md_path, html_path]
     for _, _, png, svg in an.figures:
         files += [png, svg]
+    timings["report"] = time.perf_counter() - t0
     if docs_figures is not None:
         p = write_docs_figure(an, docs_figures)
         if p is not None:

@@ -27,9 +27,11 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from types import MappingProxyType
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -39,8 +41,8 @@ __all__ = [
     "OUTPUT_NAMES",
     "STATE_NAMES",
     "STATE_UNITS",
-    "SimulationResult",
     "TIMESERIES_COLUMNS",
+    "SimulationResult",
 ]
 
 #: Names of the ten states, in the order of the state vector ``x``.
@@ -57,7 +59,18 @@ STATE_NAMES: tuple[str, ...] = (
     "theta_dot",
 )
 #: SI units of the ten states.
-STATE_UNITS: tuple[str, ...] = ("rad", "rad", "m", "m", "rad", "rad/s", "rad/s", "m/s", "m/s", "rad/s")
+STATE_UNITS: tuple[str, ...] = (
+    "rad",
+    "rad",
+    "m",
+    "m",
+    "rad",
+    "rad/s",
+    "rad/s",
+    "m/s",
+    "m/s",
+    "rad/s",
+)
 #: Names and units of the three inputs ``u = [Mh, Fl, Fe]``.
 INPUT_NAMES: tuple[str, ...] = ("Mh", "Fl", "Fe")
 INPUT_UNITS: tuple[str, ...] = ("N m", "N", "N")
@@ -138,8 +151,12 @@ class SimulationResult:
     mode: str = ""
     wall_time: float = float("nan")
 
-    names = STATE_NAMES
-    units = dict(zip(TIMESERIES_COLUMNS, _COLUMN_UNITS))
+    #: Names of the state columns of ``x``, in order.
+    names: ClassVar[tuple[str, ...]] = STATE_NAMES
+    #: Unit of every column of :meth:`to_frame` (read-only).
+    units: ClassVar[Mapping[str, str]] = MappingProxyType(
+        dict(zip(TIMESERIES_COLUMNS, _COLUMN_UNITS))
+    )
 
     def __post_init__(self) -> None:
         self.t = np.asarray(self.t, dtype=np.float64)
@@ -176,7 +193,9 @@ class SimulationResult:
         try:
             return self.x[:, STATE_NAMES.index(name)]
         except ValueError:
-            raise KeyError(f"unknown state {name!r}; valid names: {', '.join(STATE_NAMES)}") from None
+            raise KeyError(
+                f"unknown state {name!r}; valid names: {', '.join(STATE_NAMES)}"
+            ) from None
 
     def to_frame(self):
         """The time series as a :class:`pandas.DataFrame` (columns of ``timeseries.csv``).

@@ -252,8 +252,7 @@ class Scenario:
             arr = np.asarray(v, dtype=float) if not isinstance(v, str) else np.array([])
             if arr.shape != (size,) or not np.all(np.isfinite(arr)):
                 raise ConfigError(
-                    f"{c}.{name}: expected {size} finite numbers or None (the paper's), got "
-                    f"{v!r}."
+                    f"{c}.{name}: expected {size} finite numbers or None (the paper's), got {v!r}."
                 )
             object.__setattr__(self, name, tuple(float(a) for a in arr))
         if self.x0 is not None and not self.x0[3] > 0:
@@ -299,8 +298,7 @@ class Scenario:
             or self.substeps < 1
         ):
             raise ConfigError(
-                f"{c}.substeps: expected an integer >= 1 (RK4 steps per Ts), got "
-                f"{self.substeps!r}."
+                f"{c}.substeps: expected an integer >= 1 (RK4 steps per Ts), got {self.substeps!r}."
             )
         object.__setattr__(self, "substeps", int(self.substeps))
         t_end = _real(c, "t_end", self.t_end)

@@ -67,9 +67,7 @@ def test_compiled_equals_numpy(model, ref, x0, h, truth, case):
 
 def test_foc_efficiency80_compiled_equals_numpy(model, ref, x0, h, truth):
     plant, wind, _ = truth
-    faults = ActuatorFaults(luff_fault_mode="efficiency80", t_on=(0.05, 0.1, 0.15)).for_model(
-        plant
-    )
+    faults = ActuatorFaults(luff_fault_mode="efficiency80", t_on=(0.05, 0.1, 0.15)).for_model(plant)
     ctrl = make_controller("foc", alpha=0.9).with_truth(plant, wind, faults)
     X = h.smooth_trajectory(ref, N)
     _, U0, I0 = h.run_numpy(ctrl, model, ref, x0, X)

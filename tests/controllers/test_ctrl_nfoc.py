@@ -97,7 +97,10 @@ def test_fractional_law_against_whole_signal_operators(model, ref, x0, h, alpha)
     ea, eu = f[:, :3], f[:, 3:]
     e = da[:, :3] + LAM * ea + eu @ RHO.T
     v = (
-        2 * LAM * da[:, :3] + LAM**2 * ea + da[:, 3:] @ RHO.T + LAM * (eu @ RHO.T)
+        2 * LAM * da[:, :3]
+        + LAM**2 * ea
+        + da[:, 3:] @ RHO.T
+        + LAM * (eu @ RHO.T)
         + ETA * np.sign(e)
     )
     w = evaluate(RiemannLiouvilleDerivative(2 * (1 - alpha)), v, h.TS, method=L1())

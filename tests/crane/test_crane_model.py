@@ -7,9 +7,11 @@ import dataclasses
 import math
 
 import numpy as np
+import pytest
 
 from telecrane.crane import CraneModel, CraneParams, ModelOptions
 from telecrane.crane import kernels as K
+from telecrane.crane import scenario as sc
 from telecrane.disturbances import WindPulse
 
 
@@ -97,23 +99,26 @@ def _rk4_energy(model: CraneModel, x0: np.ndarray, h: float, n: int, every: int)
     return np.array(energies)
 
 
-def _undamped(b2_corrected: bool) -> CraneModel:
+def _undamped(b2_corrected: bool, spring_ref: str = "initial") -> CraneModel:
     params = dataclasses.replace(CraneParams(), bp=0.0, bl=0.0, be=0.0)
-    return CraneModel(params=params, options=ModelOptions(b2_corrected=b2_corrected))
+    opts = ModelOptions(b2_corrected=b2_corrected, spring_ref=spring_ref)
+    return CraneModel(params=params, options=opts)
 
 
 X_MOVING = np.array([0.0, math.pi / 6, 0.7, 5.0, 0.15, 0.4, 0.15, 0.3, -0.3, 0.2])
 
 
-def test_energy_conserved_without_damping_and_inputs():
+@pytest.mark.parametrize("spring_ref", ["initial", "nominal"])
+def test_energy_conserved_without_damping_and_inputs(spring_ref):
     """bp = bl = be = 0, u = 0: E(t) constant to 1e-6 relative over 10 s of RK4 at 1 ms.
 
     b2's first part and b5 are Coriolis-type terms (parts of M_dot qdot), not damping, so they
     stay on. The drift is measured against |E(0)| and against the largest kinetic energy.
     """
-    model = _undamped(True)
+    model = _undamped(True, spring_ref)
     E = _rk4_energy(model, X_MOVING, 1e-3, 10_000, 50)
     drift = np.max(np.abs(E - E[0]))
+    print(f"{spring_ref}: drift/|E0| = {drift / abs(E[0]):.3e}")
     assert drift / abs(E[0]) < 1e-6, f"relative energy drift {drift / abs(E[0]):.3e}"
     kin0 = 0.5 * X_MOVING[5:] @ model.mass_matrix(X_MOVING[:5]) @ X_MOVING[5:]
     assert drift / kin0 < 1e-6, f"drift / initial kinetic energy {drift / kin0:.3e}"
@@ -151,3 +156,47 @@ def test_energy_gradient_is_the_conservative_force(states):
             xq = np.concatenate([q, np.zeros(5)])
             grad[i] = (model.energy(xq + e) - model.energy(xq - e)) / 2e-6
         np.testing.assert_allclose(grad, G + F, rtol=1e-6, atol=1e-4)
+
+
+def test_power_balance_with_damping_inputs_and_wind():
+    """dE/dt = Q . qdot - D with D = bp xidot^2 + bl (ll' psidot)^2 + be qdot^2 (= 2 R).
+
+    Constant inputs (10 % off the holding values), a constant wind with the geometric map and all
+    dampers on; the work W is integrated with the state by the same RK4 (1 ms, 3 s), so
+    E(t) - E(0) - W(t) must vanish to the integrator's accuracy (< 1e-6 of max |W|).
+    """
+    model = CraneModel(options=ModelOptions(wind_map="geometric", luff_input="geometric"))
+    p = model.params
+    pk = model.packed
+    x0 = sc.initial_state(p)
+    u = np.array([1.1, 0.9, 1.1]) * np.array([294.3, 250000.0, 8093.25])
+    wind = np.array([312.075, 99.0, 4.921875])
+    zero3 = np.zeros(3)
+    Q = np.empty(5)
+    dx = np.empty(10)
+
+    def f(z):
+        x = z[:10]
+        K.generalized_force_nb(pk, x[:5], x[5:], u, wind, zero3, Q)
+        K.rhs_nb(pk, x, Q, dx)
+        dq = x[5:]
+        xidot = p.Rh * dq[0] + p.a * dq[3] + dq[2]
+        D = p.bp * xidot**2 + p.bl * (model.cylinder_arm(x[1]) * dq[1]) ** 2 + p.be * dq[2] ** 2
+        return np.concatenate([dx, [Q @ dq - D]])
+
+    h = 1e-3
+    z = np.concatenate([x0, [0.0]])
+    E0 = model.energy(x0)
+    worst, w_max = 0.0, 0.0
+    for i in range(3000):
+        k1 = f(z)
+        k2 = f(z + 0.5 * h * k1)
+        k3 = f(z + 0.5 * h * k2)
+        k4 = f(z + h * k3)
+        z = z + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+        if i % 50 == 49:
+            worst = max(worst, abs(model.energy(z[:10]) - E0 - z[10]))
+            w_max = max(w_max, abs(z[10]))
+    assert w_max > 1e2, f"the inputs did too little work ({w_max:.3g} J)"
+    print(f"power balance: max|E - E0 - W| / max|W| = {worst / w_max:.3e}, max|W| = {w_max:.4g} J")
+    assert worst / w_max < 1e-6, f"|E - E0 - W| / max|W| = {worst / w_max:.3e}"

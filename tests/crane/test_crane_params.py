@@ -103,12 +103,14 @@ def test_targets_consistent_and_paper():
         assert model.rope_stretch(sc.target(p, spring_ref=ref)) == pytest.approx(0, abs=1e-12)
 
 
-def test_holding_inputs_hand_values_and_static_equilibrium():
-    model = CraneModel()
+@pytest.mark.parametrize("luff", ["printed", "geometric"])
+def test_holding_inputs_hand_values_and_static_equilibrium(luff):
+    model = CraneModel(options=ModelOptions(luff_input=luff))
     x0 = sc.initial_state(model.params)
     u0 = sc.holding_inputs(model, x0)
-    # spec 1.4: Ua0 = [294.3 N m, 220735.52 N, 8093.25 N]
-    np.testing.assert_allclose(u0, [294.3, 220735.52, 8093.25], atol=5e-3)
+    # spec 1.4: Ua0 = [294.3 N m, 220735.52 N, 8093.25 N]; geometric: Fl arm = Fl cos(psi0)
+    fl = 220735.52 if luff == "printed" else 220735.52 * math.cos(math.pi / 6) / 5.287478
+    np.testing.assert_allclose(u0, [294.3, fl, 8093.25], atol=5e-3)
     dx = model.rhs(0.0, x0, u0)
     assert np.max(np.abs(dx)) < 1e-9, f"largest |dx/dt| at rest: {np.max(np.abs(dx)):.3e}"
     dxc = model.rhs_compiled(0.0, x0, u0)
@@ -154,3 +156,36 @@ def test_model_rejects_wrong_types():
         CraneModel(params={"mp": 300})
     with pytest.raises(ConfigError, match="params"):
         CraneModel().rhs(0.0, sc.initial_state(CraneParams()), [0, 0, 0], {"mp": 1})
+
+
+def test_model_pickles_hashes_and_packed_is_a_copy():
+    import pickle
+
+    model = CraneModel(options=ModelOptions(spring_ref="nominal"))
+    p1 = model.packed
+    p1[0] = -1.0  # mutating the returned array must not change the model
+    assert model.packed[0] == model.params.mp
+    clone = pickle.loads(pickle.dumps(model))
+    assert clone == model and hash(clone) == hash(model)
+    np.testing.assert_array_equal(clone.packed, model.packed)
+    x = sc.initial_state(model.params)
+    np.testing.assert_array_equal(clone.rhs(0.0, x, [1.0, 2.0, 3.0]), model.rhs(0.0, x, [1, 2, 3]))
+
+
+def test_explicit_references_keep_a_perturbed_plant_on_the_nominal_rest():
+    """A heavier payload on the nominal references sags: s accelerates downward at t = 0."""
+    from telecrane.disturbances import PAPER_UNCERTAINTY_CASES
+
+    nominal = CraneModel()
+    heavy_params = PAPER_UNCERTAINTY_CASES[0].apply(nominal.params)
+    own = CraneModel(params=heavy_params)
+    kept = CraneModel(params=heavy_params, references=nominal.references)
+    x0 = sc.initial_state(nominal.params)
+    # on its own references the heavy plant has its own equilibrium (q_bar, s_bar change)
+    x_own = sc.initial_state(heavy_params)
+    assert np.max(np.abs(own.rhs(0.0, x_own, sc.holding_inputs(own, x_own)))) < 1e-9
+    # on the nominal references, under the nominal holding inputs, the extra 300 kg pulls s out
+    sdd = kept.rhs(0.0, x0, sc.holding_inputs(nominal, x0))[8]
+    assert sdd > 1.0, sdd
+    with pytest.raises(ConfigError, match="references"):
+        CraneModel(references=nominal.references._replace(s0=-1.0))

@@ -144,3 +144,24 @@ def test_reports_are_written(serial_run):
     draws = pd.read_parquet(out / "draws.parquet")
     assert list(draws["draw"]) == list(range(20))
     np.testing.assert_array_equal(draws["seed"], standin_spec(20).draw_seeds())
+
+
+def test_first_order_index_against_closed_forms():
+    # Ishigami function (a = 7, b = 0.1), X_i ~ U(-pi, pi): S1 = 0.3139, S2 = 0.4424, S3 = 0
+    # (Saltelli et al. 2008, Global Sensitivity Analysis, sec. 4.3); linear y = x1 + 2 x2 with
+    # uniform inputs: S1 = 1/5, S2 = 4/5. Tolerance 0.03 (n = 4000 draws, 63 groups).
+    from scipy.stats import qmc
+
+    u = qmc.LatinHypercube(3, rng=np.random.default_rng(3)).random(4000)
+    x = -np.pi + 2 * np.pi * u
+    y = np.sin(x[:, 0]) + 7 * np.sin(x[:, 1]) ** 2 + 0.1 * x[:, 2] ** 4 * np.sin(x[:, 0])
+    est = [analysis.first_order_index(x[:, j], y) for j in range(3)]
+    ref = [0.3139, 0.4424, 0.0]
+    err = np.abs(np.array(est) - ref)
+    assert err.max() < 0.03, f"Ishigami S1 {est} vs {ref}: largest difference {err.max():.4f}"
+    lin = u[:, 0] + 2 * u[:, 1]
+    est = [analysis.first_order_index(u[:, j], lin) for j in range(3)]
+    err = np.abs(np.array(est) - [0.2, 0.8, 0.0])
+    assert err.max() < 0.03, f"linear S1 {est}: largest difference {err.max():.4f}"
+    # Spearman misses the non-monotone x2 effect of Ishigami (sin^2 is even); S1 does not.
+    assert abs(stats.spearmanr(x[:, 1], y).statistic) < 0.05

@@ -113,9 +113,7 @@ def test_real_sweep_on_dask_equals_serial(serial_real, tmp_path):
 @pytest.mark.slow
 def test_real_sweep_on_process_pool_equals_serial(serial_real, tmp_path):
     # Two spawned workers each load the compiled kernels (numba cache) once: ~10-30 s.
-    pool = run_sweep(
-        parse_spec(real_doc()), tmp_path, executor="process", workers=2, reports=False
-    )
+    pool = run_sweep(parse_spec(real_doc()), tmp_path, executor="process", workers=2, reports=False)
     pd.testing.assert_frame_equal(comparable(pool.table), comparable(serial_real.table))
     assert np.all(pool.table["wall_time"] > 0)
 

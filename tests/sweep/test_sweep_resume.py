@@ -17,7 +17,7 @@ import tomli_w
 from sweep_helpers import comparable, standin_doc, standin_spec
 
 from telecrane.errors import ConfigError
-from telecrane.sweep import SpecMismatchError, parse_spec, run_sweep
+from telecrane.sweep import SpecMismatchError, SweepStore, parse_spec, run_sweep
 
 HERE = Path(__file__).resolve().parent
 
@@ -41,7 +41,10 @@ def test_injected_interruption_then_resume(tmp_path):
     assert parts == sorted(seen), "every record handed out must be on disk"
     resumed_ids = []
     res = run_sweep(
-        spec, tmp_path / "sw", executor="serial", on_record=lambda r: resumed_ids.append(r["run_id"])
+        spec,
+        tmp_path / "sw",
+        executor="serial",
+        on_record=lambda r: resumed_ids.append(r["run_id"]),
     )
     assert (res.n_skipped, res.n_run, res.n_total) == (7, 17, 24)
     assert not set(resumed_ids) & set(seen), "completed runs were executed again"
@@ -120,6 +123,16 @@ def test_changed_spec_is_refused_and_force_starts_over(tmp_path):
     assert len(list((out / "parts").glob("*.json"))) == 8
 
 
+def test_changed_base_scenario_is_refused(tmp_path):
+    # The folder is bound to the resolved base configurations too: if the package's scenario
+    # defaults change between an interrupted run and its resumption, the results never mix.
+    spec = standin_spec(2)
+    SweepStore(tmp_path, spec, bases={"a": {"x": 1.0}})
+    SweepStore(tmp_path, spec, bases={"a": {"x": 1.0}})  # same: reopens
+    with pytest.raises(SpecMismatchError, match="base scenario"):
+        SweepStore(tmp_path, spec, bases={"a": {"x": 1.5}})
+
+
 def test_foreign_folder_is_refused(tmp_path):
     (tmp_path / "notes.txt").write_text("mine")
     with pytest.raises(ConfigError, match="holds no sweep"):
@@ -147,3 +160,22 @@ def test_cli_errors_and_summary(tmp_path, capsys):
     assert main(["sweep", str(good), "--out", str(tmp_path / "o"), "--draws", "4"]) == 2
     assert "different specification" in capsys.readouterr().err
     assert sweep_standin.BASE["sleep"] == 0.0
+
+
+def test_dask_missing_gives_an_install_hint(tmp_path, monkeypatch, capsys):
+    from telecrane.cli import main
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed -> ImportError
+    with pytest.raises(ImportError, match=r"pip install 'telecrane\[dask\]'"):
+        run_sweep(standin_spec(2), tmp_path / "a", scheduler="tcp://127.0.0.1:1")
+    good = tmp_path / "good.toml"
+    good.write_text(tomli_w.dumps(standin_doc(2)))
+    args = ["sweep", str(good), "--out", str(tmp_path / "b"), "--scheduler", "tcp://x:1"]
+    assert main(args) == 2
+    assert "telecrane[dask]" in capsys.readouterr().err
+
+
+def test_unreachable_scheduler_is_a_clear_error(tmp_path):
+    pytest.importorskip("distributed")
+    with pytest.raises(ConfigError, match="cannot connect to a Dask scheduler"):
+        run_sweep(standin_spec(2), tmp_path, scheduler="tcp://127.0.0.1:9", reports=False)

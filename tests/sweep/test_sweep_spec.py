@@ -42,7 +42,7 @@ def _doc_with(path: str, value, doc=None):
         ("params/wind.qw/width", 1.0, ["unknown key", "width"]),
         ("params/plant.mp/scale", "percent", ["scale", "relative", "absolute"]),
         ("params/t_end/values", [], ["non-empty"]),
-        ("params/plant.mp/low", "small", ["params.\"plant.mp\".low", "a number"]),
+        ("params/plant.mp/low", "small", ['params."plant.mp".low', "a number"]),
         ("base/scenario", "moon", ["base.scenario", "paper", "inline"]),
         ("base/disturbance", "rain", ["base.disturbance", "wind+faults"]),
         ("sweep/metrics", [], ["non-empty"]),
@@ -87,7 +87,7 @@ def test_unknown_parameter_name_lists_the_valid_ones():
 def test_unknown_override_path_and_bad_targets_are_errors():
     doc = standin_doc()
     doc["base"]["set"] = {"plant.nope": 1.0}
-    with pytest.raises(ConfigError, match="unknown parameter name 'plant.nope'"):
+    with pytest.raises(ConfigError, match=r"unknown parameter name 'plant\.nope'"):
         base_configs(parse_spec(doc))
     doc = standin_doc()  # a number drawn into a string field
     doc["params"]["name"] = {"dist": "uniform", "low": 0.0, "high": 1.0}

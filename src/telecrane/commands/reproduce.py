@@ -25,7 +25,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--quick",
         action="store_true",
-        help="coarser controller period (4 ms) for a first look in well under a minute",
+        help="coarser controller period (10 ms) for a first look in about half a minute",
     )
     p.add_argument(
         "--force",
@@ -48,9 +48,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="DIR",
         help="also write DIR/luff_orders.png (the Fig. 3 equivalent, for the README)",
     )
-    p.add_argument(
-        "--no-progress", action="store_true", help="no progress bars or summary table"
-    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bars or summary table")
     p.set_defaults(func=run)
 
 

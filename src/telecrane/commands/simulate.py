@@ -81,9 +81,7 @@ def _valid(name: str, value: Any, choices: tuple[str, ...]) -> None:
     from telecrane.errors import ConfigError
 
     if value is not None and value not in choices:
-        raise ConfigError(
-            f"--{name}: expected one of {', '.join(choices)}, got {value!r}."
-        )
+        raise ConfigError(f"--{name}: expected one of {', '.join(choices)}, got {value!r}.")
 
 
 def _build_scenario(args: argparse.Namespace):
@@ -199,7 +197,9 @@ def _write_toml(scn, path: Path) -> bool:
     except ImportError:
         dump_scenario = None
     if dump_scenario is not None:
-        dump_scenario(scn, path, description=f"resolved scenario of `telecrane simulate` ({scn.name})")
+        dump_scenario(
+            scn, path, description=f"resolved scenario of `telecrane simulate` ({scn.name})"
+        )
         return True
     try:
         import tomli_w

@@ -38,9 +38,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--workers", type=int, default=None, help="local process-pool size (default: all cores)"
     )
-    p.add_argument(
-        "--serial", action="store_true", help="run in this process, one run at a time"
-    )
+    p.add_argument("--serial", action="store_true", help="run in this process, one run at a time")
     p.add_argument(
         "--chunk-size",
         type=int,
@@ -91,6 +89,11 @@ def run(args: argparse.Namespace) -> int:
             progress=not args.quiet,
             reports=not args.no_reports,
         )
+    except ImportError as exc:
+        if "telecrane[dask]" not in str(exc):
+            raise
+        print(f"telecrane sweep: error: {exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print(
             f"telecrane sweep: interrupted; finished runs are stored in {args.out}. "

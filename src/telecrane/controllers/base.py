@@ -166,7 +166,9 @@ def check_alpha(cls: str, alpha: Any) -> float:
     try:
         a = float(alpha)
     except (TypeError, ValueError):
-        raise ConfigError(f"{cls}.alpha: expected a float in (0, 1], got {alpha!r}.") from None
+        raise ConfigError(
+            f"{cls}.alpha: expected a float with 0 < alpha <= 1, got {alpha!r}."
+        ) from None
     if not (math.isfinite(a) and 0.0 < a <= 1.0):
         raise ConfigError(
             f"{cls}.alpha: expected 0 < alpha <= 1 (the fractional order of eq. (25)), got "

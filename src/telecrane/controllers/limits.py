@@ -113,9 +113,8 @@ class LimitedState(NamedTuple):
 
 
 class LimitedParams(NamedTuple):
-    """Numba-compatible parameters of :func:`limited_step_nb`."""
+    """Numba-compatible parameters of the limited step (:func:`limited_step_for`)."""
 
-    inner_fn: Any
     inner_params: Any
     lo: np.ndarray
     hi: np.ndarray
@@ -123,7 +122,7 @@ class LimitedParams(NamedTuple):
 
 
 class LimitedCompiledState(NamedTuple):
-    """Numba-compatible state of :func:`limited_step_nb`."""
+    """Numba-compatible state of the limited step (:func:`limited_step_for`)."""
 
     inner: Any
     u_prev: np.ndarray  # (3,)
@@ -167,11 +166,11 @@ class LimitedController:
             if self.limits.du_max is None
             else np.array(self.limits.du_max) * float(Ts)
         )
-        params = LimitedParams(cc.step_fn, cc.params, lo, hi, du)
+        params = LimitedParams(cc.params, lo, hi, du)
         u0 = self._u0()
         has = np.array([0 if np.any(np.isnan(u0)) else 1], dtype=np.int64)
         state = LimitedCompiledState(cc.state, np.nan_to_num(u0), has)
-        return CompiledController(limited_step_nb, params, state)
+        return CompiledController(limited_step_for(cc.step_fn), params, state)
 
     def continuous_form(self, model: Any, ref: Any, x0: Any) -> ContinuousForm:
         """Saturation only (a rate limit has no memoryless continuous form)."""
@@ -190,9 +189,8 @@ class LimitedController:
 
 
 @numba.njit(cache=True)
-def limited_step_nb(params, state, k, t, x, u_out, info_out) -> None:
-    """Compiled limited step: the inner step, then rate limit and saturation."""
-    params.inner_fn(params.inner_params, state.inner, k, t, x, u_out, info_out)
+def apply_limits_nb(params, state, u_out) -> None:
+    """Rate limit around the previous output, then saturation; updates ``state.u_prev``."""
     has = state.has_prev[0] == 1
     for i in range(3):
         u = u_out[i]
@@ -210,3 +208,25 @@ def limited_step_nb(params, state, k, t, x, u_out, info_out) -> None:
         u_out[i] = u
         state.u_prev[i] = u
     state.has_prev[0] = 1
+
+
+_LIMITED_STEPS: dict[Any, Any] = {}
+
+
+def limited_step_for(inner_fn: Any) -> Any:
+    """The compiled limited step around the compiled step ``inner_fn`` (built once per inner).
+
+    The inner step is a compile-time constant of a closure (a direct call numba can inline);
+    passing it as a tuple field instead measured about twice the cost per sample. Closures are
+    not cached on disk by numba, so this costs one compilation per process and inner step.
+    """
+    fn = _LIMITED_STEPS.get(inner_fn)
+    if fn is None:
+
+        @numba.njit
+        def limited_step_nb(params, state, k, t, x, u_out, info_out):
+            inner_fn(params.inner_params, state.inner, k, t, x, u_out, info_out)
+            apply_limits_nb(params, state, u_out)
+
+        fn = _LIMITED_STEPS[inner_fn] = limited_step_nb
+    return fn

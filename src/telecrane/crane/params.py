@@ -9,6 +9,7 @@ the two cylinder springs (the paper's phi0, psi0, q0, s0, lls, les and the rope 
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, fields
 from typing import Literal, NamedTuple
 
@@ -106,12 +107,13 @@ class CraneParams:
         cls = type(self).__name__
         for f in fields(self):
             v = getattr(self, f.name)
-            if isinstance(v, bool) or not isinstance(v, int | float):
+            if isinstance(v, bool) or not isinstance(v, numbers.Real):
                 raise ConfigError(
                     f"{cls}.{f.name}: expected a real number, got {v!r} "
                     f"({type(v).__name__}); pass a float in SI units."
                 )
             _check(cls, f.name, v, math.isfinite(v), "a finite number")
+            object.__setattr__(self, f.name, float(v))
         positive = (
             "mp lt lb mt mb Jt Jb kp kl ke Rh Jh a d n k g h0 r m s0".split()
         )  # fmt: skip

@@ -130,7 +130,10 @@ def holding_inputs(model: CraneModel, x0: np.ndarray) -> np.ndarray:
     From the reduced dynamics (9): with qdot = 0 the actuated accelerations vanish when
     ``Jua Ua = Geq + Feq`` (no wind). At the initial state of Section 4.1 with the 'initial'
     spring references the unactuated coordinates are at rest too, and
-    ``Ua0 = [294.3 N m, 220735.52 N, 8093.25 N]``.
+    ``Ua0 = [294.3 N m, 220735.52 N, 8093.25 N]`` (printed luff map; 36153.8 N for Fl with the
+    geometric map). Where the unactuated coordinates are not at rest (e.g. the 'nominal' spring
+    references, whose rope starts stretched by -0.1955 m) no holding input exists; the inputs
+    returned then zero the actuated accelerations at t = 0 only, and s, theta still accelerate.
     """
     x0 = model._check_x(x0)
     red = model.reduced(x0[:5], np.zeros(5))

@@ -188,8 +188,8 @@ def run_sweep(
     """
     if not isinstance(spec, SweepSpec):
         spec = load_spec(spec)
-    store = SweepStore(out, spec, force=force)
     bases = base_configs(spec)
+    store = SweepStore(out, spec, force=force, bases=bases)
     tasks = build_tasks(spec, bases)
     _write_draws(store, spec)
     records = store.completed()

@@ -26,6 +26,7 @@ import pandas as pd
 
 __all__ = [
     "failure_rates",
+    "first_order_index",
     "paired_comparison",
     "plot_distributions",
     "plot_failure_rates",
@@ -130,11 +131,48 @@ def worst_cases(
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
 
 
-def sensitivity(df: pd.DataFrame, inputs: Sequence[str], metrics: Sequence[str]) -> pd.DataFrame:
-    """Spearman rank correlation of every metric with every uncertain input, per controller.
+def first_order_index(x: np.ndarray, y: np.ndarray, bins: int | None = None) -> float:
+    """Given-data estimate of the first-order Sobol' index ``S = Var(E[y | x]) / Var(y)``.
 
-    Uses ``scipy.stats.spearmanr`` over the ok runs with finite metric values; ``rho`` is in
-    [-1, 1] (sign: the metric grows with the input when positive), ``p_value`` tests rho = 0.
+    The draws are sorted by ``x`` and split into ``bins`` groups of (nearly) equal size
+    (default ``round(sqrt(n))``); ``Var(E[y | x])`` is the between-group variance of the
+    group means (a correlation ratio, eta^2). Its null bias ``(bins - 1) / (n - 1)`` is removed
+    as in the adjusted eta^2 (epsilon^2): ``S = (eta^2 - b) / (1 - b)``, so an input without
+    effect gives about 0 (slightly negative values are noise). Works on any design (random,
+    LHS, Sobol') with independent inputs, unlike the pick-freeze estimators, which need their own
+    design; it captures non-monotone effects that Spearman's rho misses.
+
+    Parameters
+    ----------
+    x, y : ndarray, shape (n,)
+        Input and output samples (finite).
+    bins : int, optional
+        Number of groups, 2 <= bins <= n / 2.
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    n = len(y)
+    if n < 4:
+        return math.nan
+    m = bins or max(2, round(math.sqrt(n)))
+    m = min(m, n // 2)
+    total = float(((y - y.mean()) ** 2).sum())
+    if total == 0.0:
+        return math.nan
+    groups = np.array_split(np.argsort(x, kind="stable"), m)
+    between = sum(len(g) * (y[g].mean() - y.mean()) ** 2 for g in groups)
+    eta2 = between / total
+    b = (m - 1) / (n - 1)
+    return float((eta2 - b) / (1.0 - b))
+
+
+def sensitivity(df: pd.DataFrame, inputs: Sequence[str], metrics: Sequence[str]) -> pd.DataFrame:
+    """Sensitivity of every metric to every uncertain input, per controller.
+
+    ``rho``/``p_value``: Spearman rank correlation (``scipy.stats.spearmanr``) over the ok runs
+    with a value (NaN dropped; inf kept, it ranks highest); rho in [-1, 1], positive when the
+    metric grows with the input; the p-value tests rho = 0. ``S1``: first-order Sobol' index
+    estimated from the same draws (:func:`first_order_index`) over the runs with finite values.
     Non-numeric inputs (a ``choice`` of strings) are skipped; a constant column gives NaN.
     """
     from scipy import stats
@@ -146,19 +184,32 @@ def sensitivity(df: pd.DataFrame, inputs: Sequence[str], metrics: Sequence[str])
         for m in metrics:
             y = sub[m].to_numpy(dtype=float)
             fin = ~np.isnan(y)
+            finite = np.isfinite(y)
             for i in num_inputs:
                 x = sub[i].to_numpy(dtype=float)
                 n = int(fin.sum())
-                rho = p = math.nan
+                rho = p = s1 = math.nan
                 if n >= 3 and np.ptp(x[fin]) > 0 and len(np.unique(y[fin])) > 1:
                     with warnings.catch_warnings():
                         warnings.simplefilter("ignore")
                         res = stats.spearmanr(x[fin], y[fin])
                     rho, p = float(res.statistic), float(res.pvalue)
+                if finite.sum() >= 4 and np.ptp(x[finite]) > 0:
+                    s1 = first_order_index(x[finite], y[finite])
                 rows.append(
-                    {"controller": c, "metric": m, "input": i, "rho": rho, "p_value": p, "n": n}
+                    {
+                        "controller": c,
+                        "metric": m,
+                        "input": i,
+                        "rho": rho,
+                        "p_value": p,
+                        "S1": s1,
+                        "n": n,
+                    }
                 )
-    return pd.DataFrame(rows, columns=["controller", "metric", "input", "rho", "p_value", "n"])
+    return pd.DataFrame(
+        rows, columns=["controller", "metric", "input", "rho", "p_value", "S1", "n"]
+    )
 
 
 def paired_comparison(df: pd.DataFrame, metrics: Sequence[str]) -> pd.DataFrame:

@@ -127,7 +127,10 @@ def base_configs(spec: SweepSpec) -> dict[str, dict[str, Any]]:
             if spec.scenario == "paper"
             else copy.deepcopy(spec.base_config or {})
         )
-        for where, pairs in (("base.set", spec.base_set), (f"controllers.{entry.label}.set", entry.set)):
+        for where, pairs in (
+            ("base.set", spec.base_set),
+            (f"controllers.{entry.label}.set", entry.set),
+        ):
             for path, value in pairs:
                 try:
                     apply_path(cfg, path, value)
@@ -230,7 +233,9 @@ def execute_chunk(runner: str, tasks: Sequence[dict[str, Any]]) -> list[dict[str
             rec["message"] = str(res.get("message", "") or "")
             t_fail = _clean(res.get("t_fail"))
             rec["t_fail"] = (
-                float(t_fail) if isinstance(t_fail, int | float) and t_fail is not None else math.nan
+                float(t_fail)
+                if isinstance(t_fail, int | float) and t_fail is not None
+                else math.nan
             )
         except Exception as exc:
             tb = traceback.format_exc(limit=3)
@@ -294,9 +299,7 @@ def iter_results(
     if scheduler is not None:
         executor = "dask"
     if executor not in ("serial", "process", "dask"):
-        raise ConfigError(
-            f"executor: expected 'serial', 'process' or 'dask', got {executor!r}."
-        )
+        raise ConfigError(f"executor: expected 'serial', 'process' or 'dask', got {executor!r}.")
     if not tasks:
         return
     chunks = _chunks(tasks, chunk_size)
@@ -355,7 +358,18 @@ def _iter_dask(
     except ImportError:  # pragma: no cover - the extra is installed in the test environment
         raise ImportError(_INSTALL_HINT) from None
     own = not isinstance(scheduler, Client)
-    client = Client(scheduler) if own else scheduler
+    if own:
+        try:
+            client = Client(scheduler, timeout="20s")
+        except (OSError, TimeoutError) as exc:
+            raise ConfigError(
+                f"--scheduler {scheduler!r}: cannot connect to a Dask scheduler there ({exc}). "
+                "Expected an address like tcp://127.0.0.1:8786 of a running scheduler "
+                "(start one with `dask scheduler` and workers with `dask worker ADDRESS`; the "
+                "workers need telecrane installed)."
+            ) from None
+    else:
+        client = scheduler
     try:
         futures = client.map(execute_chunk, [runner] * len(chunks), chunks, pure=False)
         try:

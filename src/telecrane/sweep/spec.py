@@ -184,7 +184,8 @@ class Distribution:
         if self.kind != "choice":
             return True
         return all(
-            isinstance(v, int | float) and not isinstance(v, bool) for v in dict(self.params)["values"]
+            isinstance(v, int | float) and not isinstance(v, bool)
+            for v in dict(self.params)["values"]
         )
 
     def ppf(self, u: np.ndarray) -> np.ndarray:
@@ -491,7 +492,9 @@ def _parse_dist(path: str, table: Mapping[str, Any]) -> ParamSpec:
     _check_keys(table, ("dist", "scale", *required, *optional), where)
     missing = [k for k in required if k not in table]
     if missing:
-        raise ConfigError(f"{where}: distribution {kind!r} needs {list(required)}; missing {missing}.")
+        raise ConfigError(
+            f"{where}: distribution {kind!r} needs {list(required)}; missing {missing}."
+        )
     params: list[tuple[str, Any]] = []
     for k in (*required, *optional):
         if k not in table:
@@ -515,7 +518,9 @@ def _parse_dist(path: str, table: Mapping[str, Any]) -> ParamSpec:
 
 def _parse_set(table: Any, where: str) -> tuple[tuple[str, Any], ...]:
     if not isinstance(table, Mapping):
-        raise _err(where, "a table of dotted paths and values", table, 'Write set = { "t_end" = 5.0 }.')
+        raise _err(
+            where, "a table of dotted paths and values", table, 'Write set = { "t_end" = 5.0 }.'
+        )
     # TOML turns unquoted a.b = 1 into nested tables: flatten them back to dotted paths.
     flat: list[tuple[str, Any]] = []
 

@@ -11,8 +11,9 @@ Layout of ``DIR``::
     summary.csv  failure_rate.csv  sensitivity.csv  worst_cases.csv  paired.csv
     figures/sweep_*.png
 
-A folder is bound to its specification by the digest: opening it with a different specification
-is refused (:class:`SpecMismatchError`), so old and new results never mix; ``force=True`` deletes
+A folder is bound to its specification *and* to the resolved base configuration of every
+controller (the scenario dictionaries before any draw) by one SHA-256 digest: opening it with a
+different specification, or after a change of the package's scenario defaults, is refused (:class:`SpecMismatchError`), so old and new results never mix; ``force=True`` deletes
 the sweep's own files (only those named above) and starts over. Re-opening with the same
 specification resumes: :meth:`SweepStore.completed` lists the runs already on disk and the engine
 skips them.
@@ -21,6 +22,7 @@ skips them.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
 import shutil
@@ -46,6 +48,15 @@ _OWN_FILES = (
     "paired.csv",
 )
 _OWN_DIRS = ("parts", "figures")
+
+
+def _digest(spec: SweepSpec, bases: dict[str, Any] | None) -> str:
+    if bases is None:
+        return spec.digest()
+    text = json.dumps(
+        {"spec": spec.digest(), "bases": bases}, sort_keys=True, separators=(",", ":")
+    )
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 class SpecMismatchError(ConfigError):
@@ -78,12 +89,21 @@ class SweepStore:
         The specification the folder is (or becomes) bound to.
     force : bool
         Delete an existing sweep's files first (needed when the specification changed).
+    bases : dict, optional
+        The base configuration of each controller; part of the digest when given.
     """
 
-    def __init__(self, out: str | Path, spec: SweepSpec, *, force: bool = False) -> None:
+    def __init__(
+        self,
+        out: str | Path,
+        spec: SweepSpec,
+        *,
+        force: bool = False,
+        bases: dict[str, Any] | None = None,
+    ) -> None:
         self.out = Path(out)
         self.spec = spec
-        self.digest = spec.digest()
+        self.digest = _digest(spec, bases)
         self.parts = self.out / "parts"
         self.figures = self.out / "figures"
         self._open(force)
@@ -102,9 +122,10 @@ class SweepStore:
             meta = json.loads(meta_path.read_text())
             if meta.get("digest") != self.digest:
                 raise SpecMismatchError(
-                    f"{self.out} holds a sweep of a different specification (digest "
-                    f"{str(meta.get('digest'))[:12]}..., this one {self.digest[:12]}...). "
-                    "Use a new --out folder, or --force to delete the old results and start over."
+                    f"{self.out} holds a sweep of a different specification or base scenario "
+                    f"(digest {str(meta.get('digest'))[:12]}..., this one "
+                    f"{self.digest[:12]}...). Use a new --out folder, or --force to delete the "
+                    "old results and start over."
                 )
         elif self.out.exists() and any(
             p.name not in _OWN_FILES + _OWN_DIRS for p in self.out.iterdir()

@@ -1,0 +1,121 @@
+"""Registry, configuration validation and bad input."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from telecrane.controllers import (
+    CONTROLLERS,
+    FOC,
+    NFOC,
+    PID,
+    SMC,
+    NFOCConfig,
+    SMCConfig,
+    StabilisedPID,
+    config_from_dict,
+    controller_from_config,
+    make_config,
+    make_controller,
+)
+from telecrane.errors import ConfigError
+
+
+def test_registry_names_and_types():
+    assert CONTROLLERS == ("nfoc", "foc", "smc", "pid", "pid-stabilised")
+    kinds = [NFOC, FOC, SMC, PID, StabilisedPID]
+    for name, cls in zip(CONTROLLERS, kinds):
+        c = make_controller(name)
+        assert type(c) is cls and c.name == name and c.config.name == name
+
+
+def test_table2_defaults():
+    c = make_controller("nfoc").config
+    assert c.alpha == 0.9 and c.lam == (0.9, 0.35, 0.6) and c.eta == (0.012, 0.015, 0.014)
+    assert c.rho == ((1.0, 0.0), (0.0, 1.1), (0.0, 0.0)) and c.W0 == ((0.0,) * 3,) * 5
+    s = make_controller("smc").config
+    assert s.K == (250.0, 210.0, 220.0) and s.rho == ((1.1, 0.0), (0.0, 0.9), (0.3, 0.0))
+    p = make_controller("pid").config
+    assert p.Ki == ((0.8, 0.0), (0.0, 0.9), (0.0, 0.0))
+
+
+def test_unknown_controller_lists_valid_names():
+    with pytest.raises(ConfigError) as exc:
+        make_controller("lqr")
+    for name in CONTROLLERS:
+        assert name in str(exc.value)
+
+
+@pytest.mark.parametrize("alpha", [0.0, -0.1, 1.0001, 2, math.nan, math.inf, "x"])
+@pytest.mark.parametrize("name", ["nfoc", "foc"])
+def test_alpha_outside_unit_interval(name, alpha):
+    with pytest.raises(ConfigError, match=r"0 < alpha <= 1"):
+        make_controller(name, alpha=alpha)
+
+
+@pytest.mark.parametrize(
+    ("name", "kw", "match"),
+    [
+        ("nfoc", {"lam": (1.0, 2.0)}, "lam: expected 3 values"),
+        ("nfoc", {"lam": (1.0, -2.0, 1.0)}, "positive"),
+        ("nfoc", {"rho": np.ones((2, 3))}, "rho: expected a 3x2 matrix"),
+        ("nfoc", {"beta": (1.0,) * 4}, "beta: expected 5 values"),
+        ("nfoc", {"W0": np.zeros((6, 3))}, "W0: expected a 5x3 matrix"),
+        ("nfoc", {"eta": np.ones((3, 3))}, "off-diagonal"),
+        ("nfoc", {"outer": "grunwald"}, "outer"),
+        ("nfoc", {"history": "slow"}, "history"),
+        ("nfoc", {"use_model": "yes"}, "True or False"),
+        ("nfoc", {"switching": "sign", "boundary": 0.1}, "no boundary"),
+        ("nfoc", {"switching": "sat", "boundary": -1.0}, "positive width"),
+        ("smc", {"K": 250.0}, "K: expected 3 values"),
+        ("smc", {"sign": "plus"}, "sign"),
+        ("smc", {"alpha": 0.9}, "unknown option"),
+        ("pid", {"Ki": np.zeros((2, 3))}, "Ki: expected a 3x2"),
+        ("pid", {"Kp": (1.0, np.nan, 1.0)}, "finite"),
+        ("pid-stabilised", {"r": (0.0, 1.0, 1.0)}, "positive"),
+    ],
+)
+def test_bad_gains_are_clear_errors(name, kw, match):
+    with pytest.raises(ConfigError, match=match):
+        make_controller(name, **kw)
+
+
+def test_diagonal_matrix_gains_are_accepted():
+    c = NFOCConfig(lam=np.diag([0.9, 0.35, 0.6]), beta=np.diag([2.2, 2.9, 3.1, 2.4, 3.05]))
+    assert c == NFOCConfig()
+
+
+def test_config_round_trip_through_json():
+    for name in CONTROLLERS:
+        cfg = make_config(name)
+        d = json.loads(json.dumps(cfg.to_dict()))
+        assert d["name"] == name
+        assert config_from_dict(d) == cfg
+    cfg = make_config("smc", switching="tanh", boundary=0.2)
+    assert config_from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
+    with pytest.raises(ConfigError, match="'name'"):
+        config_from_dict({"alpha": 0.9})
+    with pytest.raises(ConfigError, match="expected one of"):
+        controller_from_config(object())
+    with pytest.raises(ConfigError, match="expected a SMCConfig"):
+        SMC(NFOCConfig())
+    assert isinstance(controller_from_config(SMCConfig()), SMC)
+
+
+def test_run_arguments_are_validated(model, ref, x0):
+    c = make_controller("nfoc")
+    with pytest.raises(ConfigError, match="ref: expected 5"):
+        c.init(model, ref[:4], x0, 1e-3, 10)
+    with pytest.raises(ConfigError, match="x0: expected 10"):
+        c.init(model, ref, x0[:5], 1e-3, 10)
+    with pytest.raises(ConfigError, match="Ts: expected"):
+        c.init(model, ref, x0, 0.0, 10)
+    with pytest.raises(ConfigError, match="n_steps: expected"):
+        c.compile(model, ref, x0, 1e-3, 0)
+    st = c.init(model, ref, x0, 1e-3, 10)
+    with pytest.raises(ConfigError, match="shape"):
+        c.step(st, 0, 0.0, x0[:9])
