@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from telecrane import __version__
 
 #: Subcommand modules, in the order ``--help`` lists them.
-COMMANDS = ("simulate", "reproduce", "sweep")
+COMMANDS = ("simulate", "reproduce", "sweep", "tune")
 
 
 class CLIError(ValueError):

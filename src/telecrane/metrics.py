@@ -33,10 +33,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from telecrane.results import INPUT_NAMES, OUTPUT_NAMES, STATE_NAMES, SimulationResult
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = [
     "DEFINITIONS",
@@ -205,7 +209,7 @@ def _target(res: SimulationResult, name: str) -> float:
     return float(res.ref[STATE_NAMES.index(name)])
 
 
-def output_metrics(res: SimulationResult, band: float = BAND):
+def output_metrics(res: SimulationResult, band: float = BAND) -> pd.DataFrame:
     """Mp, ts, ess and IAE of the outputs ``psi, q, s, theta`` (a pandas DataFrame).
 
     Rows ``Mp, ts, ess, IAE``; columns ``psi, q, s, theta``. ``frame.attrs["units"]`` holds a
@@ -239,7 +243,7 @@ def output_metrics(res: SimulationResult, band: float = BAND):
     return frame
 
 
-def input_metrics(res: SimulationResult):
+def input_metrics(res: SimulationResult) -> pd.DataFrame:
     """Peak, effort and chattering index of the inputs ``Mh, Fl, Fe`` (a pandas DataFrame)."""
     import pandas as pd
 
@@ -272,7 +276,7 @@ def input_metrics(res: SimulationResult):
 
 def disturbance_deviation(
     res: SimulationResult, baseline: SimulationResult, t_from: float, label: str = "Aw"
-):
+) -> pd.Series:
     """``max_{t >= t_from} |y - y_baseline|`` per output (a pandas Series, deg or m).
 
     ``Aw = disturbance_deviation(wind_run, nominal_run, 20.0, "Aw")`` and
@@ -330,7 +334,7 @@ def summary(res: SimulationResult, band: float = BAND) -> dict[str, float]:
     return out
 
 
-def format_table(frame, definitions: Mapping[str, str] | None = None) -> str:
+def format_table(frame: pd.DataFrame, definitions: Mapping[str, str] | None = None) -> str:
     """Plain-text rendering of a metrics frame with units and definitions below it."""
     lines = [frame.to_string(float_format=lambda v: f"{v:.6g}")]
     units = frame.attrs.get("units", {})

@@ -153,6 +153,18 @@ def _plot(ax, t, y, **kw):
     return ax.plot(td, yd, **kw)
 
 
+def _axis(name: str) -> tuple[str, float]:
+    """Axis label and SI factor of a signal; unknown names are a clear error."""
+    try:
+        return OUTPUT_LABELS[name]
+    except KeyError:
+        from telecrane.errors import ConfigError
+
+        raise ConfigError(
+            f"plotting: unknown signal {name!r}; valid signals are {list(OUTPUT_LABELS)}"
+        ) from None
+
+
 def _signal(res: Any, name: str) -> np.ndarray:
     if name in _STATE_INDEX:
         return res.x[:, _STATE_INDEX[name]]
@@ -199,7 +211,7 @@ def figure_output_cases(
     title : str, optional
         Figure title (default: the paper's caption of that output).
     """
-    label, k = OUTPUT_LABELS[name]
+    label, k = _axis(name)
     two = bool(baselines)
     fig, axes = _figure(2 if two else 1, 1, (7.0, 5.6 if two else 3.6))
     ax = axes[0, 0]
@@ -250,7 +262,7 @@ def figure_inputs(
     The fractional laws have a start-up peak (spec section 4: ``w ~ v(0) t^-nu``); the right
     panel zooms on ``zoom`` (s) so the peak and the chattering are visible.
     """
-    label, k = OUTPUT_LABELS[name]
+    label, k = _axis(name)
     ncols = 2 if zoom else 1
     fig, axes = _figure(1, ncols, (10.0 if zoom else 7.0, 3.6))
     for j in range(ncols):
@@ -308,7 +320,7 @@ def figure_outputs_grid(
     flat = [axes[i // ncols, i % ncols] for i in range(nrows * ncols)]
     for j, name in enumerate(names):
         ax = flat[j]
-        label, k = OUTPUT_LABELS[name]
+        label, k = _axis(name)
         _mark_events(ax, list(runs.values()))
         for i, (lab, r) in enumerate(runs.items()):
             kw = {"color": _COLORS[i % len(_COLORS)], "lw": 1.2}
@@ -346,7 +358,7 @@ def figure_deviation_overlay(
     flat = [axes[i // ncols, i % ncols] for i in range(nrows * ncols)]
     for j, name in enumerate(names):
         ax = flat[j]
-        label, k = OUTPUT_LABELS[name]
+        label, k = _axis(name)
         _mark_events(ax, [reference, *runs.values()])
         for i, (lab, r) in enumerate(runs.items()):
             m = min(r.t.size, reference.t.size)

@@ -446,14 +446,18 @@ def _execute(
 # --------------------------------------------------------------------------------------------
 def _ml(z: np.ndarray, a: float) -> np.ndarray:
     """Mittag-Leffler E_a(z) (telecrane.fractional when available, else pymittagleffler)."""
+    fn = None
     try:
-        from telecrane.fractional import mittag_leffler
+        from telecrane import fractional
 
-        return np.real(np.asarray(mittag_leffler(z, a, 1.0), dtype=complex))
-    except ImportError:
-        from pymittagleffler import mittag_leffler
-
-        return np.real(np.asarray(mittag_leffler(z, a, 1.0)))
+        fn = getattr(fractional, "mittag_leffler", None)
+        if fn is not None and not callable(fn):  # the submodule, not the function
+            fn = getattr(fn, "mittag_leffler", None)
+    except ImportError:  # pragma: no cover - part of the package
+        fn = None
+    if fn is None or not callable(fn):
+        from pymittagleffler import mittag_leffler as fn
+    return np.real(np.asarray(fn(np.asarray(z, dtype=float), a, 1.0), dtype=complex))
 
 
 def _gl_linear(alpha: float, lam: float, y0: float, f: np.ndarray, h: float) -> np.ndarray:
@@ -971,6 +975,61 @@ def analyse_pairs(results: Mapping[str, Any], plan: Sequence[RunSpec], group: st
     return rows
 
 
+def static_offset_prediction(res: Any, ref: Any = None) -> dict[str, float]:
+    """Predicted final tracking error of a run whose true plant differs from the nominal model.
+
+    At rest, the law (43) with the nominal term L_nom balances the true plant only up to the
+    mismatch ``dL = L_true - L_nom`` (both evaluated at the run's final state with zero rates).
+    The switching term ``Meq eta sgn(e)`` absorbs up to ``Meq_i eta_i`` of it (sliding holds);
+    the excess ``x_i = dL_i - clip(dL_i, -Meq_i eta_i, Meq_i eta_i)`` must be carried by the
+    linear terms, ``Meq_i lam_i^2 ea_i = -x_i``, at alpha = 1. At alpha < 1 the outer
+    Riemann-Liouville derivative of order ``nu = 2(1 - alpha)`` does not pass a constant
+    (``D^nu c = c t^-nu / Gamma(1 - nu)``), so the same balance needs
+    ``ea_i(T) = -x_i Gamma(1 - nu) T^nu / (Meq_i lam_i^2)``: the offset grows like ``T^nu``.
+    (``rho eu`` is neglected; it is zero for the extension channel.)
+
+    Returns, for psi (deg) and q (m): the predicted change of the final error, the measured
+    change against ``ref`` (the same run with the nominal plant, if given), ``dL`` and the
+    switching capacity ``Meq eta``; an empty dict if the models cannot be built.
+    """
+    try:
+        from telecrane.crane import CraneModel, CraneParams, ModelOptions
+    except ImportError:  # pragma: no cover
+        return {}
+    scn = _scn(res)
+    try:
+        opts = ModelOptions(**scn.get("model_options", {}))
+        true_m = CraneModel(params=CraneParams(**scn["plant"]), options=opts)
+        nom_m = CraneModel(params=CraneParams(**scn["nominal"]), options=opts)
+    except (KeyError, TypeError, ValueError):
+        return {}
+    q_end = res.x[-1, :5]
+    dq = np.zeros(5)
+    rt, rn = true_m.reduced(q_end, dq), nom_m.reduced(q_end, dq)
+    dL = np.asarray(rt.L_nom) - np.asarray(rn.L_nom)
+    c = scn.get("controller", {})
+    lam = np.asarray(c.get("lam", (0.9, 0.35, 0.6)), dtype=float)
+    eta = np.asarray(c.get("eta", (12e-3, 15e-3, 14e-3)), dtype=float)
+    alpha = float(c.get("alpha", 1.0) or 1.0)
+    Meq = np.diag(np.asarray(rn.Meq))
+    cap = Meq * eta
+    excess = dL - np.clip(dL, -cap, cap)
+    nu = 2.0 * (1.0 - alpha)
+    T = float(res.t[-1])
+    gain = math.gamma(1.0 - nu) * T**nu if nu > 0 else 1.0
+    ea = -excess * gain / (Meq * lam**2)
+    out = {"memory_gain": gain}
+    for i, name, k in ((1, "psi", _DEG), (2, "q", 1.0)):
+        meas = float(res.x[-1, i] - res.ref[i])
+        if ref is not None and ref.n:
+            meas -= float(ref.x[-1, i] - ref.ref[i])
+        out[f"pred_change_{name}"] = float(ea[i]) * k
+        out[f"meas_change_{name}"] = meas * k
+        out[f"dL_{name}"] = float(dL[i])
+        out[f"switch_capacity_{name}"] = float(cap[i])
+    return out
+
+
 def analyse_faults(results: Mapping[str, Any]) -> list[dict]:
     """Af of the literal and the 80 % readings of the luff fault, per controller."""
     from telecrane.metrics import disturbance_deviation
@@ -1092,7 +1151,12 @@ def analyse(
         table4=comparison_table(results, 4),
         closed_form=analyse_closed_form(results),
         literal=analyse_pairs(results, plan, "literal"),
-        sensitivity=analyse_pairs(results, plan, "sensitivity"),
+        sensitivity=[
+            {**row, **static_offset_prediction(results[row["id"]], results.get(row["reference"]))}
+            if row["id"] in results
+            else row
+            for row in analyse_pairs(results, plan, "sensitivity")
+        ],
         estimator=analyse_pairs(results, plan, "estimator"),
         faults=analyse_faults(results),
         swing=analyse_swing(results),

@@ -31,9 +31,12 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = [
     "INPUT_NAMES",
@@ -134,7 +137,12 @@ class SimulationResult:
         Which engine (``"numpy"``, ``"compiled"``) and scheme (``"sampled"``, ``"continuous"``)
         produced the numbers.
     wall_time : float
-        Wall-clock seconds spent in the simulation loop (NaN when unknown, e.g. after load).
+        Wall-clock seconds of the simulation loop proper: from the first sample to the last,
+        after the controller's set-up and any JIT compilation (NaN when unknown).
+    setup_time : float
+        Wall-clock seconds of everything else in the call: models, controller ``init`` /
+        ``compile`` (e.g. the fast history's kernel approximation), JIT compilation or cache
+        loading on first use in a process (NaN when unknown).
     """
 
     t: np.ndarray
@@ -150,6 +158,7 @@ class SimulationResult:
     engine: str = ""
     mode: str = ""
     wall_time: float = float("nan")
+    setup_time: float = float("nan")
 
     #: Names of the state columns of ``x``, in order.
     names: ClassVar[tuple[str, ...]] = STATE_NAMES
@@ -197,7 +206,7 @@ class SimulationResult:
                 f"unknown state {name!r}; valid names: {', '.join(STATE_NAMES)}"
             ) from None
 
-    def to_frame(self):
+    def to_frame(self) -> pd.DataFrame:
         """The time series as a :class:`pandas.DataFrame` (columns of ``timeseries.csv``).
 
         The units are in ``frame.attrs["units"]``.
@@ -218,6 +227,7 @@ class SimulationResult:
             "engine": self.engine,
             "mode": self.mode,
             "wall_time": float(self.wall_time),
+            "setup_time": float(self.setup_time),
             "n_samples": self.n,
             "columns": list(TIMESERIES_COLUMNS),
             "units": dict(self.units),
@@ -294,6 +304,7 @@ class SimulationResult:
             engine=meta.get("engine", ""),
             mode=meta.get("mode", ""),
             wall_time=_num(meta.get("wall_time")),
+            setup_time=_num(meta.get("setup_time")),
         )
 
     def __repr__(self) -> str:

@@ -312,6 +312,12 @@ class Scenario:
                 f"(t_end / Ts = {t_end / ts!r}); choose t_end as a multiple of Ts."
             )
 
+    def __hash__(self) -> int:
+        # the uncertainty dict makes the generated field hash fail; hash the plain form instead
+        import json
+
+        return hash(json.dumps(self.to_dict(), sort_keys=True, default=repr))
+
     # ------------------------------------------------------------------ derived
     @property
     def n_steps(self) -> int:

@@ -224,6 +224,7 @@ def _run_sampled_numpy(st: _Setup):
     state = st.ctrl.init(st.nominal, st.ref, st.x0, Ts, st.n)
     x = st.x0.copy()
     code, k_fail, extra = _OK, st.n, ""
+    t_loop = time.perf_counter()
     for k in range(st.n):
         t = k * Ts
         code = _check_np(x, b)
@@ -252,7 +253,8 @@ def _run_sampled_numpy(st: _Setup):
         except ModelError as exc:
             code, k_fail, extra = _MODEL_REJECTED, k + 1, str(exc)
             break
-    return t_out, x_out, u_out, info_out, code, k_fail, x, extra
+    loop = time.perf_counter() - t_loop
+    return t_out, x_out, u_out, info_out, code, k_fail, x, extra, loop
 
 
 # ----------------------------------------------------------------------------- compiled engine
@@ -499,6 +501,24 @@ def _compiled_loop(step_fn: Any):
     return gen.loop
 
 
+def _tiny_args(cc, args):
+    """The loop's arguments for a 1-sample run on a copy of the controller state."""
+    a = list(args)
+    a[1] = cc.copy().state
+    a[8] = 1
+    a[12], a[13], a[14], a[15] = (
+        np.zeros(1), np.zeros((1, 10)), np.zeros((1, 3)), np.zeros((1, 6)),
+    )  # fmt: skip
+    a[16] = np.empty(10)
+    return tuple(a)
+
+
+def _warm(loop, cc, args) -> None:
+    """Trigger the loop's JIT compilation or cache load outside the timed region."""
+    if not getattr(loop, "signatures", None):
+        loop(*_tiny_args(cc, args))
+
+
 def _run_sampled_compiled(st: _Setup):
     scn = st.scn
     cc = st.ctrl.compile(st.nominal, st.ref, st.x0, scn.Ts, st.n)
@@ -524,11 +544,16 @@ def _run_sampled_compiled(st: _Setup):
         info_out,
         x_last,
     )
-    if loop is not None:
-        code, k_fail = loop(*args)
-    else:
+    if loop is None:
+        _sampled_loop_nb(cc.step_fn, *_tiny_args(cc, args))  # JIT outside the timed loop
+        t_loop = time.perf_counter()
         code, k_fail = _sampled_loop_nb(cc.step_fn, *args)
-    return t_out, x_out, u_out, info_out, int(code), int(k_fail), x_last, ""
+    else:
+        _warm(loop, cc, args)
+        t_loop = time.perf_counter()
+        code, k_fail = loop(*args)
+    elapsed = time.perf_counter() - t_loop
+    return t_out, x_out, u_out, info_out, int(code), int(k_fail), x_last, "", elapsed
 
 
 # ----------------------------------------------------------------------------- continuous mode
@@ -543,6 +568,7 @@ def _run_continuous(st: _Setup):
     X = np.concatenate([st.x0, np.asarray(form.z0, dtype=float).ravel()])
     code, k_fail, extra = _OK, st.n, ""
     noise = st.noise
+    t_loop = time.perf_counter()
 
     for k in range(st.n):
         t = k * Ts
@@ -578,7 +604,8 @@ def _run_continuous(st: _Setup):
         except ModelError as exc:
             code, k_fail, extra = _MODEL_REJECTED, k + 1, str(exc)
             break
-    return t_out, x_out, u_out, info_out, code, k_fail, X[:10].copy(), extra
+    loop = time.perf_counter() - t_loop
+    return t_out, x_out, u_out, info_out, code, k_fail, X[:10].copy(), extra, loop
 
 
 # ----------------------------------------------------------------------------- public API
@@ -622,8 +649,8 @@ def simulate(scn: Scenario, engine: str | None = None) -> SimulationResult:
         out = _run_sampled_numpy(st)
     else:
         out = _run_sampled_compiled(st)
-    wall = time.perf_counter() - t0
-    t_out, x_out, u_out, info_out, code, k_fail, x_fail, extra = out
+    total = time.perf_counter() - t0
+    t_out, x_out, u_out, info_out, code, k_fail, x_fail, extra, wall = out
     if code == _OK:
         status, message, t_fail, keep = "ok", f"reached t_end = {scn.t_end:g} s", math.nan, st.n
     else:
@@ -648,6 +675,7 @@ def simulate(scn: Scenario, engine: str | None = None) -> SimulationResult:
         engine=engine,
         mode=scn.mode,
         wall_time=wall,
+        setup_time=total - wall,
     )
 
 

@@ -68,7 +68,7 @@ def run_compiled(cc, X, Ts: float = TS, k0: int = 0):
     return U, INFO
 
 
-@numba.njit(cache=True)
+@numba.njit  # no cache: numba cannot reliably cache functions taking a dispatcher argument
 def loop_nb(step_fn, params, state, k0, Ts, X, U, INFO):
     """A minimal compiled driver (not the simulator): feed recorded states to a compiled step."""
     for i in range(X.shape[0]):

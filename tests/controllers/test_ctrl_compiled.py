@@ -20,6 +20,8 @@ def _cases():
             out.append(("nfoc", {"alpha": alpha, "history": hist, "beta": (2.2e7,) * 5}))
             out.append(("foc", {"alpha": alpha, "history": hist}))
     out += [
+        ("nfoc", {"alpha": 0.4, "beta": (2.2e7,) * 5}),
+        ("foc", {"alpha": 0.3, "history": "exact"}),
         ("nfoc", {"alpha": 0.9, "switching": "tanh", "boundary": 0.05, "use_model": False}),
         ("nfoc", {"alpha": 0.9, "outer": "caputo"}),
         ("nfoc", {"alpha": 1.0, "use_estimator": False, "switching": "sat"}),

@@ -82,10 +82,11 @@ def test_alpha1_equals_integer_order_law(model, ref, x0, h, beta_scale):
         assert err <= tol, f"{name}: largest relative difference {err:.3e} > {tol:g}"
 
 
-@pytest.mark.parametrize("alpha", [0.9, 0.95])
+@pytest.mark.parametrize("alpha", [0.9, 0.95, 0.4])
 def test_fractional_law_against_whole_signal_operators(model, ref, x0, h, alpha):
     """alpha < 1 (exact history): the streaming law equals the law rebuilt from whole-signal
-    operators (fractional.evaluate: L1 Caputo, L1 Riemann-Liouville, product trapezoid)."""
+    operators (fractional.evaluate: L1 Caputo, L1 Riemann-Liouville, product trapezoid; for
+    alpha < 0.5 the outer D^nu, nu > 1, is the backward difference of D^{nu-1})."""
     n = 600
     X = h.smooth_trajectory(ref, n)
     beta = BETA * 1e7
@@ -103,7 +104,12 @@ def test_fractional_law_against_whole_signal_operators(model, ref, x0, h, alpha)
         + LAM * (eu @ RHO.T)
         + ETA * np.sign(e)
     )
-    w = evaluate(RiemannLiouvilleDerivative(2 * (1 - alpha)), v, h.TS, method=L1())
+    nu = 2 * (1 - alpha)
+    if nu <= 1:
+        w = evaluate(RiemannLiouvilleDerivative(nu), v, h.TS, method=L1())
+    else:
+        y = evaluate(RiemannLiouvilleDerivative(nu - 1), v, h.TS, method=L1())
+        w = np.diff(y, axis=0, prepend=0.0) / h.TS
     Y = np.empty((n, 15))
     G = np.empty((n, 5))
     reds = [model.reduced(X[k, :5], X[k, 5:]) for k in range(n)]
@@ -118,11 +124,12 @@ def test_fractional_law_against_whole_signal_operators(model, ref, x0, h, alpha)
         L0[k] = W.T @ G[k]
         U0[k] = (reds[k].L_nom + L0[k] - reds[k].Meq @ w[k]) / reds[k].Jua
     for name, a, b, tol in (
-        ("u", U1, U0, 1e-10),
-        ("e", I1[:, :3], e, 1e-10),
-        ("Lhat", I1[:, 3:], L0, 1e-9),
+        ("u", U1, U0, 1e-12),
+        ("e", I1[:, :3], e, 1e-12),
+        ("Lhat", I1[:, 3:], L0, 1e-12),
     ):
         err = h.rel_err(a, b)
+        print(f"alpha={alpha} {name}: largest relative difference {err:.2e}")
         assert err <= tol, f"alpha={alpha} {name}: largest relative difference {err:.3e}"
 
 
@@ -218,9 +225,59 @@ def test_numpy_step_is_pure_and_checks_k(model, ref, x0, h):
     st1, _, _ = ctrl.step(st, 0, 0.0, x0 + 0.01)
     snap = st1.copy()
     ctrl.step(st1, 1, h.TS, x0 + 0.02)
-    for a, b in zip(
-        (st1.W, *st1.da, *st1.outer, *st1.integ), (snap.W, *snap.da, *snap.outer, *snap.integ)
-    ):
+
+    def arrays(st):
+        return (st.W, *st.da, *st.outer.s, st.outer.yprev, *st.integ)
+
+    for a, b in zip(arrays(st1), arrays(snap)):
         assert np.array_equal(a, b), "step modified its input state"
     with pytest.raises(ConfigError, match="expected sample index k = 1"):
         ctrl.step(st1, 5, 5 * h.TS, x0)
+
+
+def test_outer_operator_above_order_one_converges():
+    """alpha < 0.5: D_RL^nu (1 < nu < 2) of v = t^2 against 2 t^(2-nu) / Gamma(3-nu) at t = 1;
+    the backward difference makes it first order (fitted over 4 step sizes)."""
+    from math import gamma
+
+    from telecrane.controllers.nfoc import OuterOperator
+
+    cfg = NFOCConfig(alpha=0.35, history="exact")  # nu = 1.3
+    nu = 2 * (1 - cfg.alpha)
+    errs, hs = [], [1 / 50, 1 / 100, 1 / 200, 1 / 400]
+    for step in hs:
+        n = round(1 / step) + 1
+        op = OuterOperator(cfg, step, n)
+        assert op.split
+        st = op.init()
+        for k in range(n):
+            tk = k * step
+            st, w = op.step(st, np.full(3, tk**2))
+        errs.append(abs(w[0] - 2 / gamma(3 - nu)))
+    order = np.polyfit(np.log(hs), np.log(errs), 1)[0]
+    print(f"outer D^{nu:.1f}: errors {errs}, fitted order {order:.3f}")
+    assert 0.8 < order < 1.3, f"fitted order {order:.3f}, errors {errs}"
+    assert errs[-1] < 1e-2
+
+
+def test_caputo_outer_needs_alpha_at_least_half():
+    from telecrane.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"alpha >= 0\.5"):
+        NFOCConfig(alpha=0.4, outer="caputo")
+
+
+@pytest.mark.parametrize("alpha", [0.9, 0.95])
+def test_fast_history_matches_exact_history(model, ref, x0, h, alpha):
+    """Open loop over 5000 samples: the fast (sum-of-exponentials) histories give the same
+    law as the exact ones to 1e-9 relative (compiled paths)."""
+    n = 5000
+    X = h.smooth_trajectory(ref, n)
+    out = {}
+    for hist in ("fast", "exact"):
+        ctrl = make_controller("nfoc", alpha=alpha, history=hist, beta=tuple(BETA * 1e7))
+        out[hist] = h.run_compiled(ctrl.compile(model, ref, x0, h.TS, n), X)
+    eu = h.rel_err(out["fast"][0], out["exact"][0])
+    ei = h.rel_err(out["fast"][1], out["exact"][1])
+    print(f"alpha={alpha}: fast vs exact, u {eu:.2e}, [e, Lhat] {ei:.2e}")
+    assert max(eu, ei) < 1e-9, (eu, ei)

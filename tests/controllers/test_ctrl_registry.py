@@ -68,6 +68,7 @@ def test_alpha_outside_unit_interval(name, alpha):
         ("nfoc", {"eta": np.ones((3, 3))}, "off-diagonal"),
         ("nfoc", {"outer": "grunwald"}, "outer"),
         ("nfoc", {"history": "slow"}, "history"),
+        ("nfoc", {"tol": 1.0}, "tol"),
         ("nfoc", {"use_model": "yes"}, "True or False"),
         ("nfoc", {"switching": "sign", "boundary": 0.1}, "no boundary"),
         ("nfoc", {"switching": "sat", "boundary": -1.0}, "positive width"),

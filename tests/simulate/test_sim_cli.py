@@ -67,6 +67,18 @@ def test_simulate_command_writes_every_file(tmp_path, capsys):
         np.testing.assert_array_equal(res.x, res2.x)
 
 
+def test_shipped_scenario_by_name(tmp_path):
+    """`telecrane simulate paper --t-end 0.2`: a shipped scenario file, CLI overrides on top."""
+    config = pytest.importorskip("telecrane.config")
+    if "paper" not in config.shipped_scenarios():
+        pytest.skip("no shipped paper scenario yet")
+    out = tmp_path / "paper"
+    assert main(["simulate", "paper", "--t-end", "0.2", "--out", str(out)]) == 0
+    scn = Scenario.from_dict(json.loads((out / "scenario.json").read_text()))
+    assert scn.t_end == 0.2
+    assert main(["simulate", "paper", "--alpha", "0.9", "--out", str(tmp_path / "y")]) == 2
+
+
 def test_refuses_a_non_empty_folder_without_force(tmp_path, capsys):
     out = tmp_path / "busy"
     out.mkdir()

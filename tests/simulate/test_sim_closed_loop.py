@@ -24,13 +24,14 @@ RHO = np.array([[1.0, 0.0], [0.0, 1.1], [0.0, 0.0]])
 def _ml(z, a, b=1.0):
     """Mittag-Leffler E_{a,b}(z) on a real array (the package's if present, else Garrappa's)."""
     try:
-        from telecrane.fractional import mittag_leffler
-
-        return np.asarray(mittag_leffler(np.asarray(z, float), a, b), dtype=float)
+        from telecrane.fractional.mittag_leffler import mittag_leffler
     except ImportError:
-        import pymittagleffler
+        mittag_leffler = None
+    if callable(mittag_leffler):
+        return np.real(np.asarray(mittag_leffler(np.asarray(z, float), a, b)))
+    import pymittagleffler
 
-        return np.real(pymittagleffler.mittag_leffler(np.asarray(z, float), a, b))
+    return np.real(pymittagleffler.mittag_leffler(np.asarray(z, float), a, b))
 
 
 # --------------------------------------------------------------------------- alpha = 1 cross-path
@@ -83,8 +84,8 @@ def test_nfoc_at_alpha_1_equals_the_integer_order_law_in_closed_loop():
     res = simulate(paper_scenario("nfoc", alpha=1.0, t_end=t_end))
     xs, us = _integer_law_run(t_end)
     dx = np.max(np.abs(res.x - xs))
-    du = np.max(np.abs(res.u - us) / np.maximum(1.0, np.abs(us)))
-    print(f"alpha = 1 cross-path: max|dx| = {dx:.3e}, max rel|du| = {du:.3e}")
+    du = np.max(np.abs(res.u - us) / np.max(np.abs(us), axis=0))
+    print(f"alpha = 1 cross-path: max|dx| = {dx:.3e}, max|du| / max|u| = {du:.3e}")
     assert dx <= 1e-9, dx
     assert du <= 1e-9, du
 

@@ -16,9 +16,9 @@ from telecrane.simulate import run_case, simulate
 # Disturbances moved into the first second so that a short NumPy run exercises them: the wind
 # pulse and all three faults (the luff fault read as an 80 % loss of Fl, which depends on u and
 # is evaluated at every RK4 stage with the held input).
-EARLY_WIND = WindPulse(t_on=0.2, t_off=0.7, scale=50.0)
+EARLY_WIND = WindPulse(t_on=0.2, t_off=1.7, scale=50.0)
 EARLY_FAULTS = ActuatorFaults(
-    t_on=(0.3, 0.1, 0.4), t_off=(math.inf, 0.9, math.inf), luff_fault_mode="efficiency80"
+    t_on=(0.3, 0.1, 0.4), t_off=(math.inf, 1.5, math.inf), luff_fault_mode="efficiency80"
 )
 
 
@@ -28,7 +28,7 @@ def _max_diff(a, b):
 
 @pytest.mark.parametrize(
     ("controller", "alpha", "t_end"),
-    [("nfoc", 0.9, 1.2), ("smc", None, 1.0), ("foc", 0.95, 0.6)],
+    [("nfoc", 0.9, 3.0), ("smc", None, 2.0), ("foc", 0.95, 0.6)],
 )
 def test_compiled_and_numpy_engines_agree(controller, alpha, t_end):
     """Same maths in the same order: trajectories within 1e-9 (absolute, SI units)."""
@@ -46,8 +46,10 @@ def test_compiled_and_numpy_engines_agree(controller, alpha, t_end):
     assert ref.engine == "numpy" and fast.engine == "compiled"
     np.testing.assert_array_equal(ref.t, fast.t)
     dx = _max_diff(ref.x, fast.x)
-    du = float(np.max(np.abs(ref.u - fast.u) / np.maximum(1.0, np.abs(ref.u))))
-    print(f"{controller}: max|dx| = {dx:.3e}, max rel |du| = {du:.3e}")
+    # inputs relative to each channel's scale over the run (a pointwise relative measure
+    # blows up where an input crosses zero)
+    du = float(np.max(np.abs(ref.u - fast.u) / np.max(np.abs(ref.u), axis=0)))
+    print(f"{controller}: max|dx| = {dx:.3e}, max |du| / max|u| = {du:.3e}")
     assert dx <= 1e-9, dx
     assert du <= 1e-9, du
     de = np.nanmax(np.abs(ref.e - fast.e))
@@ -137,3 +139,20 @@ def test_bad_engine_and_mode_combinations():
         simulate(paper_scenario(alpha=0.9, mode="continuous", t_end=0.01))
     with pytest.raises(ConfigError, match="Scenario"):
         simulate({"Ts": 1e-3})
+
+
+def test_actuator_limits_apply_in_both_engines():
+    """Saturation and rate limits (ActuatorLimits) bound u identically in both engines."""
+    from telecrane.controllers import ActuatorLimits
+
+    lim = ActuatorLimits(u_max=(2000.0, 5e5, 2e4), du_max=(1e4, 1e6, 1e5))
+    scn = paper_scenario("nfoc", alpha=0.9, t_end=0.5, limits=lim)
+    a = simulate(scn, engine="numpy")
+    b = simulate(scn, engine="compiled")
+    assert a.ok and b.ok
+    assert _max_diff(a.x, b.x) <= 1e-9
+    assert np.all(np.abs(b.u) <= np.array(lim.u_max) * (1 + 1e-12))
+    rate = np.max(np.abs(np.diff(b.u, axis=0)), axis=0) / scn.Ts
+    assert np.all(rate <= np.array(lim.du_max) * (1 + 1e-9)), rate
+    free = simulate(dataclasses.replace(scn, limits=None))
+    assert np.max(np.abs(free.u[:, 0])) > 10 * lim.u_max[0]  # the limit was active

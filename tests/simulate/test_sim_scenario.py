@@ -142,7 +142,9 @@ def test_from_dict_partial_and_uncertainty_rules():
     assert Scenario.from_dict(d2).plant.mp == 450.0
 
 
-def test_with_seed_and_hashless_equality():
-    s = paper_scenario()
+def test_with_seed_equality_and_hash():
+    s = paper_scenario(uncertainty={"mp": 0.5})
     assert s.with_seed(3).seed == 3 and s.with_seed(3) != s
-    assert s == paper_scenario()
+    assert s == paper_scenario(uncertainty={"mp": 0.5})
+    assert hash(s) == hash(paper_scenario(uncertainty={"mp": 0.5}))
+    assert len({s, s.with_seed(1), paper_scenario(uncertainty={"mp": 0.5})}) == 2

@@ -89,19 +89,34 @@ def test_process_pool_and_dask_give_identical_tables(serial_run, tmp_path):
 
 def test_metric_selection_and_unknown_metric(tmp_path):
     res = run_sweep(
-        standin_spec(3, metrics=["ess_q", "Mp_psi"]), tmp_path / "sel", executor="serial"
+        standin_spec(3, metrics=["ess_q", "Mp_psi"]),
+        tmp_path / "sel",
+        executor="serial",
+        reports=False,
     )
     assert res.metrics == ["ess_q", "Mp_psi"]
     assert "ts_psi" not in res.table.columns and "ess_q" in res.table.columns
     with pytest.raises(ConfigError, match=r"\['overshoot'\] are not outputs") as info:
-        run_sweep(standin_spec(3, metrics=["overshoot"]), tmp_path / "bad", executor="serial")
+        run_sweep(
+            standin_spec(3, metrics=["overshoot"]),
+            tmp_path / "bad",
+            executor="serial",
+            reports=False,
+        )
     assert "Mp_psi" in str(info.value)
 
 
 def test_sensitivity_summary_and_paired_comparison_cross_checked(serial_run):
     df, inputs, metrics = serial_run.table, serial_run.inputs, serial_run.metrics
     sens = analysis.sensitivity(df, inputs, metrics)
-    assert len(sens) == 2 * len(inputs) * len(metrics)
+    assert len(sens) == 2 * len(inputs) * (1 + len(metrics))
+    # The failure indicator: controller b diverges exactly when bp <= 200 (its damping
+    # bp - 200 (k - 1) <= 0 with k = 2), so failures fall with bp; a never fails (NaN).
+    fail = sens.query("metric == 'failed' and input == 'plant.bp'").set_index("controller")
+    assert fail.loc["b", "rho"] < -0.7 and fail.loc["b", "S1"] > 0.5
+    assert math.isnan(fail.loc["a", "rho"])
+    others = sens.query("metric == 'failed' and controller == 'b' and input != 'plant.bp'")
+    assert (others["rho"].abs() < fail.loc["b", "rho"] * -1).all()
     ok_a = df[(df["controller"] == "a") & (df["status"] == "ok")]
     direct = stats.spearmanr(ok_a["plant.bp"], ok_a["Mp_psi"]).statistic
     row = sens.query("controller == 'a' and metric == 'Mp_psi' and input == 'plant.bp'")

@@ -36,7 +36,9 @@ def test_injected_interruption_then_resume(tmp_path):
             raise _Stop
 
     with pytest.raises(_Stop):
-        run_sweep(spec, tmp_path / "sw", executor="serial", on_record=interrupt_after_seven)
+        run_sweep(
+            spec, tmp_path / "sw", executor="serial", reports=False, on_record=interrupt_after_seven
+        )
     parts = sorted(p.stem for p in (tmp_path / "sw" / "parts").glob("*.json"))
     assert parts == sorted(seen), "every record handed out must be on disk"
     resumed_ids = []
@@ -99,7 +101,7 @@ def test_sigkill_halfway_then_rerun_completes(tmp_path):
     log = tmp_path / "second.log"
     os.environ["STANDIN_LOG"] = str(log)
     try:
-        res = run_sweep(parse_spec(doc), out, executor="serial")
+        res = run_sweep(parse_spec(doc), out, executor="serial", reports=False)
     finally:
         del os.environ["STANDIN_LOG"]
     assert res.n_skipped == len(before) and res.n_run == 32 - len(before)
@@ -152,7 +154,7 @@ def test_cli_errors_and_summary(tmp_path, capsys):
     assert "unknown distribution 'beta'" in err and "loguniform" in err
     good = tmp_path / "good.toml"
     good.write_text(tomli_w.dumps(standin_doc(3)))
-    assert main(["sweep", str(good), "--out", str(tmp_path / "o"), "--serial"]) == 0
+    assert main(["sweep", str(good), "--out", str(tmp_path / "o"), "--serial", "--no-reports"]) == 0
     out = capsys.readouterr().out
     assert "6 runs executed" in out and "controller" in out
     assert main(["sweep", str(good), "--out", str(tmp_path / "o"), "--draws", "0"]) == 2
@@ -177,5 +179,10 @@ def test_dask_missing_gives_an_install_hint(tmp_path, monkeypatch, capsys):
 
 def test_unreachable_scheduler_is_a_clear_error(tmp_path):
     pytest.importorskip("distributed")
-    with pytest.raises(ConfigError, match="cannot connect to a Dask scheduler"):
+    import dask
+
+    with (
+        dask.config.set({"distributed.comm.timeouts.connect": "1s"}),
+        pytest.raises(ConfigError, match="cannot connect to a Dask scheduler"),
+    ):
         run_sweep(standin_spec(2), tmp_path, scheduler="tcp://127.0.0.1:9", reports=False)

@@ -44,6 +44,7 @@ from telecrane.controllers.nfoc import (
     _law_arrays,
     _sliding_numpy,
     _streams,
+    outer_step_nb,
     sliding_nb,
 )
 from telecrane.controllers.switching import switching_code
@@ -75,7 +76,7 @@ class _FOCContext(NamedTuple):
     Ts: float
     n_steps: int
     da_stream: Any
-    outer_stream: Any
+    outer: Any
 
 
 class FOCState(NamedTuple):
@@ -101,7 +102,8 @@ class FOCParams(NamedTuple):
     boundary: np.ndarray
     pw: np.ndarray  # WindPulse.packed (zero amplitude if none)
     pf: np.ndarray  # ActuatorFaults.packed (zero if none)
-    flags: np.ndarray  # int64 [alpha_is_one, 0, 0, switching code]
+    flags: np.ndarray  # int64 [alpha_is_one, 0, 0, switching code, outer split]
+    inv_ts: float
     da_p: Any
     outer_p: Any
 
@@ -112,6 +114,7 @@ class FOCCompiledState(NamedTuple):
     k: np.ndarray
     da_s: Any
     outer_s: Any
+    outer_prev: np.ndarray  # (3,)
     work: np.ndarray  # (64,)
     Meq: np.ndarray  # (3, 3)
     A: np.ndarray  # (3, 3)
@@ -217,7 +220,7 @@ class FOC(Controller):
         if cfg.alpha == 1.0:
             w, outer_state = v, state.outer
         else:
-            outer_state, w = ctx.outer_stream.step(state.outer, v)
+            outer_state, w = ctx.outer.step(state.outer, v)
         u, mH = _foc_u(ctx, float(t), x, w)
         return FOCState(ctx, state.k + 1, da_state, outer_state), u, np.concatenate([e, mH])
 
@@ -239,14 +242,19 @@ class FOC(Controller):
             boundary=np.ones(3) if cfg.boundary is None else np.array(cfg.boundary),
             pw=np.asarray(wind.packed, dtype=np.float64),
             pf=np.asarray(faults.packed, dtype=np.float64),
-            flags=np.array([cfg.alpha == 1.0, 0, 0, switching_code(cfg.switching)], dtype=np.int64),
+            flags=np.array(
+                [cfg.alpha == 1.0, 0, 0, switching_code(cfg.switching), outer.split],
+                dtype=np.int64,
+            ),
+            inv_ts=1.0 / Ts,
             da_p=da.params,
             outer_p=outer.params,
         )
         state = FOCCompiledState(
             np.zeros(1, dtype=np.int64),
             da.init(),
-            outer.init(),
+            outer.stream.init(),
+            np.zeros(3),
             np.zeros(64),
             np.zeros((3, 3)),
             np.zeros((3, 3)),
@@ -321,7 +329,15 @@ def foc_step_nb(params, state, k, t, x, u_out, info_out) -> None:
         for i in range(3):
             w3[i] = v[i]
     else:
-        stream_step_nb(params.outer_p, state.outer_s, v, w3)
+        outer_step_nb(
+            params.outer_p,
+            params.flags[4] == 1,
+            params.inv_ts,
+            state.outer_s,
+            state.outer_prev,
+            v,
+            w3,
+        )
     wind_force_nb(params.pw, t, wind)
     weq_nb(params.p, q, wind, Weq)
     for i in range(3):

@@ -101,8 +101,18 @@ class FOLawConfig:
         set_field(self, "rho", as_matrix(cls, "rho", self.rho, (3, 2), nonnegative=True))
         set_field(self, "eta", as_vector(cls, "eta", self.eta, 3, nonnegative=True))
         check_choice(cls, "outer", self.outer, OUTER)
+        if self.outer == "caputo" and self.alpha < 0.5:
+            raise ConfigError(
+                f"{cls}: outer='caputo' needs 2(1 - alpha) <= 1, i.e. alpha >= 0.5, got "
+                f"alpha={self.alpha}; the Riemann-Liouville outer operator covers every alpha."
+            )
         check_choice(cls, "history", self.history, HISTORY)
         set_field(self, "tol", check_positive_float(cls, "tol", self.tol))
+        if not 1e-15 < self.tol < 1.0:
+            raise ConfigError(
+                f"{cls}.tol: expected 1e-15 < tol < 1 (relative accuracy of the fast history), "
+                f"got {self.tol!r}."
+            )
         check_choice(cls, "switching", self.switching, SWITCHING)
         set_field(self, "boundary", resolve_boundary(cls, self.switching, self.boundary))
 
@@ -147,30 +157,80 @@ class NFOCConfig(FOLawConfig):
 # ---------------------------------------------------------------------------------------------
 
 
+class OuterState(NamedTuple):
+    """State of :class:`OuterOperator`: its stream and the previous stream output."""
+
+    s: Any
+    yprev: np.ndarray
+
+    def copy(self) -> OuterState:
+        return OuterState(self.s.copy(), self.yprev.copy())
+
+
+class OuterOperator:
+    """The outer operator ``D^nu`` of (43), ``nu = 2(1 - alpha)`` in [0, 2), on 3 channels.
+
+    ``0 <= nu <= 1``: one stream (Riemann-Liouville, or Caputo for ``outer="caputo"``).
+    ``1 < nu < 2`` (alpha < 0.5): ``D_RL^nu = d/dt D_RL^{nu-1}``, the derivative taken as the
+    backward difference ``(y_k - y_{k-1}) / Ts`` of the order-(nu - 1) stream, with
+    ``y_{-1} = 0`` (v = 0 before t = 0, the Riemann-Liouville convention); first order in Ts.
+    At alpha = 1 (nu = 0) the operator is the identity and the law bypasses it.
+    """
+
+    def __init__(self, cfg: FOLawConfig, Ts: float, n_max: int) -> None:
+        from telecrane.fractional import CaputoDerivative, RiemannLiouvilleDerivative, stream
+
+        nu = 2.0 * (1.0 - cfg.alpha)
+        self.nu = nu
+        self.split = nu > 1.0
+        self.Ts = Ts
+        if cfg.alpha == 1.0:
+            op, n_max = RiemannLiouvilleDerivative(0.0), 2
+        elif cfg.outer == "caputo":
+            op = CaputoDerivative(nu)
+        else:
+            op = RiemannLiouvilleDerivative(nu - 1.0 if self.split else nu)
+        self.stream = stream(op, Ts, 3, n_max, history=cfg.history, tol=cfg.tol)
+
+    @property
+    def params(self) -> Any:
+        return self.stream.params
+
+    def init(self) -> OuterState:
+        return OuterState(self.stream.init(), np.zeros(3))
+
+    def step(self, state: OuterState, v: np.ndarray) -> tuple[OuterState, np.ndarray]:
+        """Take the bracket ``v`` (3,) at the next sample; return (new state, w (3,)); pure."""
+        s, y = self.stream.step(state.s, v)
+        if not self.split:
+            return OuterState(s, state.yprev), y
+        return OuterState(s, np.array(y)), (y - state.yprev) / self.Ts
+
+
+@numba.njit(cache=True)
+def outer_step_nb(stream_params, split, inv_ts, stream_state, yprev, v, out) -> None:
+    """Compiled :meth:`OuterOperator.step` (mutates ``stream_state`` and ``yprev``)."""
+    stream_step_nb(stream_params, stream_state, v, out)
+    if split:
+        for i in range(3):
+            y = out[i]
+            out[i] = (y - yprev[i]) * inv_ts
+            yprev[i] = y
+
+
 def _streams(cfg: FOLawConfig, Ts: float, n_max: int, need_integral: bool):
-    """Build the three streams (D^alpha, outer D^{2(1-alpha)}, I^{2-alpha}) of the law.
+    """Build the operators (D^alpha stream, :class:`OuterOperator`, I^{2-alpha} stream).
 
     At alpha = 1 the first two are not used (measured rates; identity) and the integral is not
     used without an estimator; unused ones are still built tiny (numba needs their types).
     """
-    from telecrane.fractional import (
-        CaputoDerivative,
-        FractionalIntegral,
-        RiemannLiouvilleDerivative,
-        stream,
-    )
+    from telecrane.fractional import CaputoDerivative, FractionalIntegral, stream
 
     a = cfg.alpha
     one = a == 1.0
-    nu = 2.0 * (1.0 - a)
     hist = cfg.history
     da = stream(CaputoDerivative(a), Ts, 5, 2 if one else n_max, history=hist, tol=cfg.tol)
-    if one:
-        outer = stream(RiemannLiouvilleDerivative(0.0), Ts, 3, 2, history=hist, tol=cfg.tol)
-    elif cfg.outer == "caputo":
-        outer = stream(CaputoDerivative(nu), Ts, 3, n_max, history=hist, tol=cfg.tol)
-    else:
-        outer = stream(RiemannLiouvilleDerivative(nu), Ts, 3, n_max, history=hist, tol=cfg.tol)
+    outer = OuterOperator(cfg, Ts, n_max)
     integ = stream(
         FractionalIntegral(2.0 - a),
         Ts,
@@ -237,7 +297,7 @@ class _NFOCContext(NamedTuple):
     Ts: float
     n_steps: int
     da_stream: Any
-    outer_stream: Any
+    outer: OuterOperator
     int_stream: Any
 
 
@@ -253,7 +313,8 @@ class NFOCState(NamedTuple):
     W
         W_hat at the last sample (5, 3), eq. (47).
     da, outer, integ
-        States of the streams D^alpha (5 ch.), D^{2(1-alpha)} (3 ch.), I^{2-alpha} (15 ch.).
+        States of D^alpha (5 ch.), the outer D^{2(1-alpha)} (3 ch.; :class:`OuterState`) and
+        I^{2-alpha} (15 ch.).
     """
 
     ctx: _NFOCContext
@@ -283,7 +344,8 @@ class NFOCParams(NamedTuple):
     centres: np.ndarray  # (5,)
     inv2b2: np.ndarray  # (5,) 1 / (2 b_j^2)
     W0: np.ndarray  # (5, 3)
-    flags: np.ndarray  # int64 [alpha_is_one, use_model, use_estimator, switching code]
+    flags: np.ndarray  # int64 [alpha_is_one, use_model, use_estimator, switching code, split]
+    inv_ts: float  # 1 / Ts
     da_p: Any
     outer_p: Any
     int_p: Any
@@ -296,6 +358,7 @@ class NFOCCompiledState(NamedTuple):
     W: np.ndarray  # (5, 3)
     da_s: Any
     outer_s: Any
+    outer_prev: np.ndarray  # (3,) previous outer stream output (alpha < 0.5 only)
     int_s: Any
     work: np.ndarray  # (64,) scratch: no allocation inside the step
     Meq: np.ndarray  # (3, 3) scratch
@@ -340,7 +403,7 @@ class NFOC(Controller):
             Ts=Ts,
             n_steps=n_steps,
             da_stream=da,
-            outer_stream=outer,
+            outer=outer,
             int_stream=integ,
         )
         return NFOCState(ctx, 0, ctx.W0.copy(), da.init(), outer.init(), integ.init())
@@ -365,7 +428,7 @@ class NFOC(Controller):
         if cfg.alpha == 1.0:
             w, outer_state = v, state.outer
         else:
-            outer_state, w = ctx.outer_stream.step(state.outer, v)
+            outer_state, w = ctx.outer.step(state.outer, v)
         if cfg.use_estimator:
             g = rbf(f, ctx.centres, ctx.widths)
             Y = np.outer(g, np.linalg.solve(Meq, e))
@@ -403,9 +466,11 @@ class NFOC(Controller):
                     cfg.use_model,
                     cfg.use_estimator,
                     switching_code(cfg.switching),
+                    outer.split,
                 ],
                 dtype=np.int64,
             ),
+            inv_ts=1.0 / Ts,
             da_p=da.params,
             outer_p=outer.params,
             int_p=integ.params,
@@ -414,7 +479,8 @@ class NFOC(Controller):
             k=np.zeros(1, dtype=np.int64),
             W=np.array(cfg.W0),
             da_s=da.init(),
-            outer_s=outer.init(),
+            outer_s=outer.stream.init(),
+            outer_prev=np.zeros(3),
             int_s=integ.init(),
             work=np.zeros(64),
             Meq=np.zeros((3, 3)),
@@ -526,7 +592,15 @@ def nfoc_step_nb(params, state, k, t, x, u_out, info_out) -> None:
         for i in range(3):
             w3[i] = v[i]
     else:
-        stream_step_nb(params.outer_p, state.outer_s, v, w3)
+        outer_step_nb(
+            params.outer_p,
+            params.flags[4] == 1,
+            params.inv_ts,
+            state.outer_s,
+            state.outer_prev,
+            v,
+            w3,
+        )
     use_est = params.flags[2] == 1
     W = state.W
     Lh0 = 0.0

@@ -38,3 +38,24 @@ __all__ = [
     "stream",
     "stream_step_nb",
 ]
+
+from telecrane.fractional.fode import FODESolution, solve_fode
+from telecrane.fractional.methods import (
+    L1,
+    GrunwaldLetnikov,
+    Method,
+    ProductTrapezoidal,
+    evaluate,
+)
+from telecrane.fractional.mittag_leffler import mittag_leffler
+
+__all__ += [
+    "L1",
+    "FODESolution",
+    "GrunwaldLetnikov",
+    "Method",
+    "ProductTrapezoidal",
+    "evaluate",
+    "mittag_leffler",
+    "solve_fode",
+]

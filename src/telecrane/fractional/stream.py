@@ -144,7 +144,9 @@ def stream_step_nb(params, state, f, out):  # pragma: no cover - compiled
         raise ValueError("stream_step_nb: f and out must have shape (n_channels,)")
     k = state.k[0]
     if k >= params.n_max:
-        raise ValueError("stream_step_nb: the stream took n_max samples; build it with a larger n_max")
+        raise ValueError(
+            "stream_step_nb: the stream took n_max samples; build it with a larger n_max"
+        )
     for c in range(c_n):
         if not np.isfinite(f[c]):
             raise ValueError("stream_step_nb: non-finite sample (NaN or inf)")
@@ -231,7 +233,7 @@ def _phi_rect(sigma: np.ndarray) -> np.ndarray:
 
 
 def _hat_moments(sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``A = int_{-1}^{1} (1-|u|) e^{-sigma u} du`` and ``B = int_{-1}^{1} (1-|u|) u e^{-sigma u} du``."""
+    """Hat-function moments ``A, B = int_{-1}^{1} (1-|u|) (1, u) e^{-sigma u} du``."""
     A = np.empty_like(sigma)
     B = np.empty_like(sigma)
     small = sigma < 2.0

@@ -58,7 +58,10 @@ def wilson_interval(k: int, n: int, z: float = 1.959963984540054) -> tuple[float
     den = 1 + z * z / n
     centre = (p + z * z / (2 * n)) / den
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    # k = 0 and k = n have the exact bounds 0 and 1 (the formula gives them up to round-off)
+    lo = 0.0 if k == 0 else max(0.0, centre - half)
+    hi = 1.0 if k == n else min(1.0, centre + half)
+    return (lo, hi)
 
 
 def failure_rates(df: pd.DataFrame) -> pd.DataFrame:
@@ -174,14 +177,23 @@ def sensitivity(df: pd.DataFrame, inputs: Sequence[str], metrics: Sequence[str])
     metric grows with the input; the p-value tests rho = 0. ``S1``: first-order Sobol' index
     estimated from the same draws (:func:`first_order_index`) over the runs with finite values.
     Non-numeric inputs (a ``choice`` of strings) are skipped; a constant column gives NaN.
+
+    The first pseudo-metric, ``failed``, is the failure indicator (1 when status != "ok") over
+    *all* runs of the controller: its rho says which inputs drive failures (the other metrics,
+    taken over the surviving runs only, cannot).
     """
     from scipy import stats
 
     rows = []
     num_inputs = [i for i in inputs if pd.api.types.is_numeric_dtype(df[i])]
     for c in _controllers(df):
-        sub = _ok(df[df["controller"] == c])
-        for m in metrics:
+        every = df[df["controller"] == c]
+        sub = _ok(every)
+        for m in ["failed", *metrics]:
+            if m == "failed":
+                sub = every.assign(failed=(every["status"] != "ok").astype(float))
+            else:
+                sub = _ok(every)
             y = sub[m].to_numpy(dtype=float)
             fin = ~np.isnan(y)
             finite = np.isfinite(y)
@@ -326,6 +338,7 @@ def plot_worst_cases(df: pd.DataFrame, metrics: Sequence[str], path: str | Path)
     fig, axes = plt.subplots(nr, nc, figsize=(3.6 * nc, 2.9 * nr), squeeze=False)
     for ax, m in zip(axes.flat, metrics, strict=False):
         n_inf = 0
+        drawn: list[float] = []
         for j, c in enumerate(ctrls):
             sub = _ok(df[df["controller"] == c])
             v = sub[m].to_numpy(dtype=float)
@@ -339,11 +352,14 @@ def plot_worst_cases(df: pd.DataFrame, metrics: Sequence[str], path: str | Path)
                 continue
             order = np.argsort(v)
             v, d = v[order], d[order]
+            drawn += [float(v[0]), float(v[-1])]
             # P(metric >= v_i) over all valued runs (inf counts as exceeding every v)
             exc = 1.0 - np.arange(len(v)) / n
             ax.step(v, exc, where="post", color=f"C{j}", label=c)
             ax.annotate(f"#{d[-1]}", (v[-1], exc[-1]), fontsize=7, color=f"C{j}")
         ax.set_yscale("log")
+        if drawn and min(drawn) > 0 and max(drawn) / min(drawn) > 100:
+            ax.set_xscale("log")
         ax.set_title(m + (f"  (+{n_inf} inf)" if n_inf else ""), fontsize=9)
         ax.set_ylabel("P(metric >= v)", fontsize=7)
         ax.tick_params(labelsize=7)
@@ -356,11 +372,18 @@ def plot_worst_cases(df: pd.DataFrame, metrics: Sequence[str], path: str | Path)
 
 
 def plot_sensitivity(sens: pd.DataFrame, path: str | Path) -> Path:
-    """Heat maps of Spearman's rho (inputs x metrics), one panel per controller."""
+    """Heat maps of Spearman's rho (inputs x metrics), one panel per controller.
+
+    The ``failed`` column (failure indicator over all runs) is drawn when any run failed.
+    """
     plt = _plt()
     ctrls = list(dict.fromkeys(sens["controller"]))
     inputs = list(dict.fromkeys(sens["input"]))
-    metrics = list(dict.fromkeys(sens["metric"]))
+    metrics = [
+        m
+        for m in dict.fromkeys(sens["metric"])
+        if sens.loc[sens["metric"] == m, "rho"].notna().any()
+    ]
     fig, axes = plt.subplots(
         1,
         len(ctrls),

@@ -360,7 +360,8 @@ def _iter_dask(
     own = not isinstance(scheduler, Client)
     if own:
         try:
-            client = Client(scheduler, timeout="20s")
+            # timeout: dask's distributed.comm.timeouts.connect (30 s unless configured)
+            client = Client(scheduler)
         except (OSError, TimeoutError) as exc:
             raise ConfigError(
                 f"--scheduler {scheduler!r}: cannot connect to a Dask scheduler there ({exc}). "

@@ -13,8 +13,9 @@ Layout of ``DIR``::
 
 A folder is bound to its specification *and* to the resolved base configuration of every
 controller (the scenario dictionaries before any draw) by one SHA-256 digest: opening it with a
-different specification, or after a change of the package's scenario defaults, is refused (:class:`SpecMismatchError`), so old and new results never mix; ``force=True`` deletes
-the sweep's own files (only those named above) and starts over. Re-opening with the same
+different specification, or after a change of the package's scenario defaults, is refused
+(:class:`SpecMismatchError`), so old and new results never mix; ``force=True`` deletes the
+sweep's own files (only those named above) and starts over. Re-opening with the same
 specification resumes: :meth:`SweepStore.completed` lists the runs already on disk and the engine
 skips them.
 """

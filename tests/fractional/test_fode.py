@@ -1,0 +1,114 @@
+"""Fractional ODE solver: Mittag-Leffler solution, order, fast vs exact, pycaputo PECE."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import pytest
+
+from telecrane.errors import ConfigError
+from telecrane.fractional import mittag_leffler, solve_fode
+
+
+def _decay(t, y):
+    return -y
+
+
+@numba.njit(cache=True)
+def _decay_nb(t, y):
+    return -y
+
+
+@pytest.mark.parametrize("alpha", [0.3, 0.6, 0.9, 1.0])
+def test_relaxation_order_of_convergence(alpha):
+    """D^a y = -y, y(0) = 1 has y = E_a(-t^a); PECE error at fixed t: O(h^(1+a)).
+
+    (The solution is not smooth at 0; in the first steps the error decays more slowly, about
+    like h^(2a) for a < 1, see docs/fractional.md. The order is measured at t = 1.)
+    """
+    hs = np.array([1 / 40, 1 / 80, 1 / 160, 1 / 320, 1 / 640])
+    errs = []
+    for h in hs:
+        sol = solve_fode(_decay, 1.0, alpha, h, round(1 / h))
+        errs.append(abs(sol.y[-1] - float(mittag_leffler(-1.0, alpha))))
+    slope = np.polyfit(np.log(hs), np.log(errs), 1)[0]
+    declared = min(1.0 + alpha, 2.0)
+    assert abs(slope - declared) < 0.2, f"alpha={alpha}: EOC {slope:.3f}, errors {errs}"
+
+
+def test_relaxation_45000_steps_accuracy():
+    """The benchmark's case: D^0.9 y = -y, h = 1e-3, 45,000 steps, max error <= 2e-7."""
+    sol = solve_fode(_decay_nb, 1.0, 0.9, 1e-3, 45_000)
+    err = np.max(np.abs(sol.y - mittag_leffler(-(sol.t**0.9), 0.9)))
+    assert err <= 2e-7, f"max error {err:.3e}"
+
+
+@pytest.mark.parametrize("alpha", [0.2, 0.5, 0.95])
+def test_fast_history_matches_exact(alpha):
+    rhs = lambda t, y: np.array([-y[0] + np.sin(3 * t), -0.5 * y[1] * abs(y[0])])  # noqa: E731
+    y0 = np.array([1.0, 2.0])
+    a = solve_fode(rhs, y0, alpha, 0.01, 3000, history="fast")
+    b = solve_fode(rhs, y0, alpha, 0.01, 3000, history="exact")
+    err = np.max(np.abs(a.y - b.y)) / np.max(np.abs(b.y))
+    assert err < 1e-10, f"fast vs exact: {err:.3e}"
+
+
+def test_compiled_rhs_path_equals_python_path():
+    a = solve_fode(_decay, np.array([1.0, -2.0]), 0.7, 0.01, 2000, corrector_iterations=2)
+    b = solve_fode(_decay_nb, np.array([1.0, -2.0]), 0.7, 0.01, 2000, corrector_iterations=2)
+    np.testing.assert_allclose(a.y, b.y, rtol=1e-14, atol=1e-15)
+    assert a.y.shape == (2001, 2)
+
+
+def test_components_are_independent():
+    y0 = np.array([1.0, 3.0, -0.5])
+    sol = solve_fode(_decay, y0, 0.8, 0.01, 500)
+    single = solve_fode(_decay, 3.0, 0.8, 0.01, 500)
+    np.testing.assert_allclose(sol.y[:, 1], single.y, rtol=1e-13)
+
+
+def test_pycaputo_pece_agrees_to_roundoff():
+    pytest.importorskip("pycaputo", reason="pycaputo (the peer used as oracle) is not installed")
+    from pycaputo import fracevolve
+    from pycaputo.controller import make_fixed_controller
+    from pycaputo.derivatives import CaputoDerivative as D
+    from pycaputo.fode import caputo as pfc
+
+    alpha, h, n = 0.8, 0.01, 300
+
+    def rhs(t, y):
+        return -y + np.sin(t)
+
+    stepper = pfc.PECE(
+        ds=(D(alpha),),
+        control=make_fixed_controller(h, tstart=0.0, nsteps=n),
+        source=rhs,
+        y0=(np.array([1.0]),),
+        corrector_iterations=1,
+    )
+    theirs = fracevolve(stepper, dtinit=h)
+    ours = solve_fode(rhs, np.array([1.0]), alpha, h, n)
+    np.testing.assert_allclose(np.asarray(theirs.t), ours.t, rtol=1e-12)
+    err = np.max(np.abs(np.asarray(theirs.y).ravel() - ours.y[:, 0]))
+    assert err < 1e-12, f"max |pycaputo PECE - ours| = {err:.3e}"
+
+
+def test_bad_input():
+    for kwargs, msg in (
+        ({"alpha": 0.0}, "alpha"),
+        ({"alpha": 1.5}, "alpha"),
+        ({"h": 0.0}, "h > 0"),
+        ({"n_steps": 0}, "n_steps"),
+        ({"history": "slow"}, "history"),
+        ({"corrector_iterations": 0}, "corrector"),
+        ({"y0": np.array([np.nan])}, "finite"),
+    ):
+        args = {"f": _decay, "y0": 1.0, "alpha": 0.5, "h": 0.1, "n_steps": 3} | kwargs
+        with pytest.raises(ConfigError, match=msg):
+            solve_fode(**args)
+    with pytest.raises(ConfigError, match="shape"):
+        solve_fode(lambda t, y: np.zeros(3), np.ones(2), 0.5, 0.1, 3)
+    with pytest.raises(ConfigError, match="non-finite"):
+        solve_fode(lambda t, y: y * np.inf, 1.0, 0.5, 0.1, 3)
+    with pytest.raises(ConfigError, match="callable"):
+        solve_fode(3.0, 1.0, 0.5, 0.1, 3)

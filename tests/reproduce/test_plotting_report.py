@@ -1,0 +1,100 @@
+"""Figures (on synthetic results) and the Markdown/HTML renderers."""
+
+from __future__ import annotations
+
+import base64
+import re
+
+import numpy as np
+import pytest
+
+from telecrane import plotting as P
+from telecrane import report as rep
+from telecrane.errors import ConfigError
+from telecrane.results import SimulationResult
+
+
+def _result(status="ok", n=6001, t_end=45.0, amp=1.0):
+    t = np.linspace(0.0, t_end, n)
+    x = np.zeros((n, 10))
+    x[:, 0] = 18.26 * (1 - np.exp(-t / 3))
+    x[:, 1] = np.pi / 6 + np.pi / 6 * (1 - np.exp(-t / 4))
+    x[:, 2] = 0.7 + 0.8 * (1 - np.exp(-t / 3))
+    x[:, 3] = 5.03 - 2.03 * (1 - np.exp(-t / 3))
+    x[:, 4] = amp * 0.02 * np.sin(2 * t) * np.exp(-t / 10)
+    u = np.column_stack([294.3 + np.sign(np.sin(50 * t)), 2.2e5 + 0 * t, 8.1e3 + 0 * t])
+    return SimulationResult(
+        t=t, x=x, u=u, ref=np.array([18.26, np.pi / 3, 1.5, 3.0, 0.0]),
+        e=np.zeros((n, 3)), Lhat=1e-4 * np.column_stack([np.sin(t)] * 3), status=status,
+        t_fail=t_end if status != "ok" else float("nan"),
+        scenario={"wind": {"t_on": 20.0, "t_off": 25.0}, "faults": {"t_on": [30.0, 25.0, 32.0]}},
+    )
+
+
+def test_decimate_keeps_envelope_and_bounds_size():
+    rng = np.random.default_rng(0)
+    t = np.linspace(0, 1, 100_003)
+    y = rng.normal(size=t.size)
+    y[12345] = 50.0
+    td, yd = P.decimate(t, y, 1000)
+    assert td.size <= 1000 and np.all(np.diff(td) >= 0)
+    assert yd.max() == y.max() and yd.min() == y.min()
+    ts, ys = P.decimate(t[:500], y[:500], 1000)
+    assert np.array_equal(ts, t[:500]) and np.array_equal(ys, y[:500])
+    y[100:200] = np.nan
+    _, yn = P.decimate(t, y, 1000)
+    assert np.nanmax(yn) == 50.0
+
+
+def test_figures_are_written_as_png_and_svg(tmp_path):
+    runs = {"alpha = 1": _result(), "alpha = 0.9": _result(amp=2.0),
+            "diverging": _result(status="diverged", n=3001, t_end=22.5)}
+    base = {"alpha = 1": _result(amp=0.5), "alpha = 0.9": _result(amp=0.5)}
+    figs = {
+        "out": P.figure_output_cases(runs, "psi", baselines=base),
+        "inp": P.figure_inputs(runs, "Mh"),
+        "lhat": P.figure_lhat(runs),
+        "grid": P.figure_outputs_grid(runs, title="grid"),
+        "dev": P.figure_deviation_overlay(base, runs["alpha = 1"]),
+    }
+    for stem, fig in figs.items():
+        png, svg = P.save_figure(fig, tmp_path, stem)
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert b"<svg" in svg.read_bytes()[:2000]
+    legend = [t.get_text() for t in figs["grid"].axes[0].get_legend().get_texts()]
+    assert any("diverged at t = 22.50 s" in s for s in legend), legend
+    assert "luff" in figs["out"].axes[0].get_ylabel() and "[deg]" in figs["out"].axes[0].get_ylabel()
+    with pytest.raises(ConfigError, match="unknown signal 'nope'.*psi"):
+        P.figure_outputs_grid(runs, names=("nope",))
+
+
+@pytest.mark.parametrize(
+    ("value", "text"),
+    [(None, "X"), (float("nan"), "n/a"), (float("inf"), "inf"), (0.0, "0"), (0.24, "0.24"),
+     (12.3456, "12.35"), (5e-3, "0.005"), (1.5e-5, "1.500e-05"), (220735.5, "2.207e+05")],
+)
+def test_fmt(value, text):
+    assert rep.fmt(value) == text
+
+
+def test_markdown_and_html_rendering(tmp_path):
+    fig = P.figure_lhat({"a": _result()})
+    png, svg = P.save_figure(fig, tmp_path / "figures", "f")
+    blocks = [
+        rep.Heading("Title", 1),
+        rep.Para("Some `code` and **bold** with <html> & chars."),
+        rep.Bullets(("one", "two")),
+        rep.Table(("a", "b|c"), (("1", "2"), ("3", "4")), caption="cap", notes=("note",)),
+        rep.Figure(png, "a figure", svg),
+    ]
+    md = rep.render_markdown(blocks, tmp_path)
+    assert "# Title" in md and "| a | b\\|c |" in md and "![a figure](figures/f.png)" in md
+    assert "[SVG](figures/f.svg)" in md
+    html = rep.render_html(blocks, "t")
+    assert "<code>code</code>" in html and "<strong>bold</strong>" in html
+    assert "&lt;html&gt; &amp;" in html
+    data = re.search(r'src="data:image/png;base64,([^"]+)"', html).group(1)
+    assert base64.b64decode(data) == png.read_bytes()
+    assert "figures/f.png" not in html  # self-contained: no link to the file
+    with pytest.raises(ValueError, match="row 0 has 1 cells"):
+        rep.Table(("a", "b"), (("1",),))

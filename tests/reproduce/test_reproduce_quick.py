@@ -1,0 +1,185 @@
+"""`telecrane reproduce --quick` end to end (one run of the command, shared by the tests)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from telecrane import reproduce as R
+from telecrane.cli import main
+from telecrane.config import load_scenario
+from telecrane.metrics import disturbance_deviation, output_metrics
+from telecrane.paper_data import paper_value
+from telecrane.report import fmt
+from telecrane.results import SimulationResult
+from telecrane.scenario import Scenario
+
+FIGURES = [
+    "fig02_drum_rotation", "fig03_boom_luff", "fig04_boom_extension", "fig05_rope_length",
+    "fig06_payload_swing", "fig07_drum_torque", "fig08_luff_force", "fig09_telescopic_force",
+    "fig10_estimator", "fig11_robustness", "fig12_pid", "fig13_smc",
+]
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    d = tmp_path_factory.mktemp("repro") / "results"
+    docs = d.parent / "docs_figures"
+    rc = main(["reproduce", "--quick", "--out", str(d), "--no-progress",
+               "--docs-figures", str(docs)])
+    assert rc == 0, (d / "summary.csv").read_text() if (d / "summary.csv").exists() else rc
+    return d
+
+
+def test_every_file_is_written(out):
+    for stem in FIGURES:
+        for ext in ("png", "svg"):
+            p = out / "figures" / f"{stem}.{ext}"
+            assert p.is_file() and p.stat().st_size > 1000, p
+    for name in ("table3", "table4"):
+        assert (out / "tables" / f"{name}.csv").is_file()
+        assert (out / "tables" / f"{name}.md").is_file()
+    for f in ("report.md", "report.html", "summary.csv", "reproduce.json", R.MARKER):
+        assert (out / f).is_file(), f
+    assert (out.parent / "docs_figures" / "luff_orders.png").is_file()
+    plan = R.build_plan()
+    for spec in plan:
+        d = out / "runs" / spec.id
+        for f in ("timeseries.csv", "timeseries.parquet", "scenario.json", "scenario.toml",
+                  "metrics.json", "result.json"):
+            assert (d / f).is_file(), d / f
+
+
+def test_summary_reports_every_run(out):
+    rows = list(csv.DictReader(open(out / "summary.csv", encoding="utf-8")))
+    assert [r["id"] for r in rows] == [s.id for s in R.build_plan()]
+    for r in rows:
+        assert r["status"] in ("ok", "diverged"), r
+        if r["status"] == "diverged":
+            assert math.isfinite(float(r["t_fail"])), r
+    cfg = json.loads((out / "reproduce.json").read_text())
+    assert cfg["quick"] is True and cfg["Ts"] == R.QUICK_TS
+    assert set(cfg["timings_s"]) >= {"runs", "analysis", "figures", "report", "total"}
+
+
+def _load(out, rid):
+    return SimulationResult.load(out / "runs" / rid)
+
+
+@pytest.mark.parametrize("table", [3, 4])
+def test_tables_hold_the_metrics_of_the_saved_series(out, table):
+    df = pd.read_csv(out / "tables" / f"table{table}.csv")
+    assert len(df) == (3 if table == 3 else 3) * 5 * 4
+    assert list(df.columns[:10]) == ["table", "block", "controller", "alpha", "metric", "output",
+                                     "unit", "ours", "paper", "paper_printed"]
+    checked = 0
+    for (ctrl, alpha), grp in df.groupby(["controller", "alpha"], dropna=False):
+        a = None if pd.isna(alpha) else float(alpha)
+        pctrl = "pid" if ctrl == "pid-stabilised" else ctrl
+        ids = {d: R._main_id(ctrl, a, d) for d in ("none", "wind", "wind+faults")}
+        res = {d: _load(out, i) for d, i in ids.items()}
+        om = output_metrics(res["none"]) if res["none"].ok else None
+        aw = disturbance_deviation(res["wind"], res["none"], 20.0, "Aw") if (
+            res["wind"].ok and res["none"].ok) else None
+        af = disturbance_deviation(res["wind+faults"], res["wind"], 25.0, "Af") if (
+            res["wind+faults"].ok and res["wind"].ok) else None
+        for _, row in grp.iterrows():
+            pv = paper_value(pctrl, row["metric"], row["output"], a)
+            if pv.value is None:
+                assert pd.isna(row["paper"])
+            else:
+                assert row["paper"] == pv.value
+            src = {"Aw": aw, "Af": af}.get(row["metric"], om)
+            if src is None:
+                assert pd.isna(row["ours"]) and isinstance(row["note"], str), row
+                continue
+            want = (src.loc[row["metric"], row["output"]] if row["metric"] in ("Mp", "ts", "ess")
+                    else src[row["output"]])
+            if math.isinf(want):
+                assert math.isinf(row["ours"])
+            else:
+                assert row["ours"] == pytest.approx(want, rel=1e-9, abs=1e-15), row.to_dict()
+            checked += 1
+    assert checked >= 40
+
+
+def test_parquet_and_csv_agree(out):
+    d = out / "runs" / "nfoc-a0.9-wf"
+    a = pd.read_parquet(d / "timeseries.parquet")
+    b = pd.read_csv(d / "timeseries.csv")
+    assert np.array_equal(a.to_numpy(), b.to_numpy(), equal_nan=True)
+
+
+def test_markdown_tables_and_report_quote_the_computed_numbers(out):
+    df = pd.read_csv(out / "tables" / "table3.csv")
+    md = (out / "tables" / "table3.md").read_text()
+    report = (out / "report.md").read_text()
+    for v in df["ours"]:
+        assert f"| {fmt(v)} |" in md or f" {fmt(v)} " in md
+    cf = pd.read_csv(out / "tables" / "closed_form.csv")
+    assert len(cf) == 6
+    for _, r in cf.iterrows():
+        # each sentence quotes our ess (from Table 3) and the closed-form prediction
+        ess = df[(df["block"] == f"FO = {r['alpha']:g}") & (df["metric"] == "ess")
+                 & (df["output"] == r["output"])]["ours"].iloc[0]
+        assert f"our ess is {fmt(ess)}" in report
+        assert f"prediction is {fmt(r['ess_pred'])}" in report
+    for oc in csv.DictReader(open(out / "summary.csv", encoding="utf-8")):
+        if oc["id"] == "pid-none" and oc["status"] == "diverged":
+            assert f"diverges at t = {float(oc['t_fail']):.2f} s" in report
+
+
+def test_html_report_is_self_contained(out):
+    html = (out / "report.html").read_text()
+    n_png = len(list((out / "figures").glob("*.png")))
+    assert html.count("data:image/png;base64,") == n_png >= len(FIGURES)
+    assert 'src="figures/' not in html and "<table>" in html
+
+
+def test_saved_scenarios_reload(out):
+    for rid in ("nfoc-a0.9-wf", "sens-case1", "lit-eq43"):
+        d = out / "runs" / rid
+        from_toml = load_scenario(d / "scenario.toml")
+        res = _load(out, rid)
+        assert from_toml.Ts == R.QUICK_TS
+        assert from_toml.to_dict()["controller"] == res.scenario["controller"]
+        assert isinstance(from_toml, Scenario) and from_toml.name == rid
+
+
+def test_rerun_into_the_same_folder_is_refused(out):
+    with pytest.raises(FileExistsError, match="--force"):
+        R.prepare_output(out, force=False)
+    assert main(["reproduce", "--quick", "--out", str(out), "--no-progress"]) == 2
+
+
+def test_force_only_replaces_reproduction_folders(tmp_path):
+    other = tmp_path / "mine"
+    other.mkdir()
+    (other / "thesis.tex").write_text("precious")
+    with pytest.raises(FileExistsError, match="not written by telecrane reproduce"):
+        R.prepare_output(other, force=True)
+    assert (other / "thesis.tex").read_text() == "precious"
+    old = tmp_path / "old"
+    R.prepare_output(old, force=False)
+    (old / "stale.csv").write_text("x")
+    R.prepare_output(old, force=True)
+    assert not (old / "stale.csv").exists() and (old / R.MARKER).exists()
+
+
+def test_a_failed_run_does_not_stop_the_others(tmp_path):
+    good = R.RunSpec("good", "main", "good", "smc", None, "none")
+    bad = R.RunSpec("bad", "main", "bad", "smc", None, "none")
+    d_good = R.resolve_scenario(good, 1e-2).to_dict()
+    d_good["t_end"] = 0.5
+    d_bad = dict(d_good, Ts=-1.0)
+    (tmp_path / "runs").mkdir()
+    outcomes = R._execute([(bad, d_bad), (good, d_good)], tmp_path / "runs", 2, "compiled",
+                          progress=False, console=None)
+    assert outcomes["bad"].status == "error" and "Ts" in outcomes["bad"].message
+    assert outcomes["good"].status == "ok"
+    assert (tmp_path / "runs" / "good" / "timeseries.csv").is_file()
