@@ -105,6 +105,7 @@ def main() -> None:
 
     print(f"numba {numba.__version__}; {n} samples of Ts = {scn.Ts:g} s")
     print(f"{'case':66s} {'wall [s]':>9s} {'us/sample':>10s} {'x real time':>11s} {'vs NumPy':>9s}")
+    print("(vs NumPy: against the NumPy engine on NFOC alpha = 0.9, per sample)")
     for label, wall, m in rows:
         horizon = (m - 1) * scn.Ts
         print(

@@ -128,9 +128,9 @@ def test_bad_files_are_clear_errors(tmp_path, text, must_contain):
 
 
 def test_missing_file_and_unknown_name(tmp_path):
-    with pytest.raises(ConfigError, match="does not exist.*paper"):
+    with pytest.raises(ConfigError, match=r"does not exist.*paper"):
         load_scenario(tmp_path / "nope.toml")
-    with pytest.raises(ConfigError, match="unknown scenario 'papr'.*paper"):
+    with pytest.raises(ConfigError, match=r"unknown scenario 'papr'.*paper"):
         load_scenario("papr")
 
 
@@ -144,7 +144,7 @@ def test_merge_overrides_is_strict():
     d = merge_overrides(base, {"controller.use_model": False, "Ts": 2e-3})
     assert d["controller"]["use_model"] is False and d["Ts"] == 2e-3
     assert base["controller"]["use_model"] is True  # the input is not modified
-    with pytest.raises(ConfigError, match="controller.use_modle"):
+    with pytest.raises(ConfigError, match=r"controller\.use_modle"):
         merge_overrides(base, {"controller.use_modle": False})
     with pytest.raises(ConfigError, match="'t_end' must be of type float"):
         merge_overrides(base, {"t_end": "long"})
@@ -155,7 +155,7 @@ def test_dumps_toml_round_trips_special_values():
         "a": 1,
         "b": -0.1,
         "c": math.inf,
-        "d": "quote \" backslash \\ tab \t newline \n",
+        "d": 'quote " backslash \\ tab \t newline \n',
         "e": [[1.0, 2.5e-300], [3.0, -math.inf]],
         "f": True,
         "key with space": 0.30000000000000004,

@@ -327,7 +327,8 @@ def _explain_closed_form(an: Any) -> list[Block]:
         unit = r["unit"]
         gap = abs(ours_ess - r["ess_pred"])
         if r["ess_pred"] > 0 and gap <= 0.1 * r["ess_pred"]:
-            verdict = f"the measurement agrees with the prediction to {fmt(100 * gap / r['ess_pred'], 2)} %"
+            pct = fmt(100 * gap / r["ess_pred"], 2)
+            verdict = f"the measurement agrees with the prediction to {pct} %"
         elif max(ours_ess, r["ess_pred"]) < 1e-4:
             verdict = "both are below 1e-4, the level of the sampling error"
         else:
@@ -374,30 +375,32 @@ def _explain_settling(an: Any) -> list[Block]:
         return []
     diffs = [_cell(an.table3, f"FO = {r['alpha']:g}", "ts", r["output"]) for r in an.closed_form]
     gaps = [p - o for o, p, _ in diffs if _finite(o) and _finite(p)]
-    agree = [
-        abs(r["ts_meas"] - r["ts_pred"])
-        for r in an.closed_form
-        if _finite(r["ts_meas"]) and _finite(r["ts_pred"])
-    ]
+
+    def _agree(name: str) -> float:
+        vals = [
+            abs(r["ts_meas"] - r["ts_pred"])
+            for r in an.closed_form
+            if r["output"] == name and _finite(r["ts_meas"]) and _finite(r["ts_pred"])
+        ]
+        return max(vals) if vals else math.nan
+
     text = (
-        "With exact cancellation the settling time of an actuated channel is set by lam (and "
-        "eta) alone. "
+        "With exact cancellation the settling time of an actuated channel is set by lam and "
+        "eta alone (plus, for the luff, the swing that enters its sliding variable through "
+        "rho = 1.1). For the extension, which has no rho coupling, our measured ts agree with "
+        f"that prediction to within {fmt(_agree('q'))} s; for the luff, where the prediction "
+        f"neglects the swing term, to within {fmt(_agree('psi'))} s. "
     )
-    if agree:
-        text += (
-            f"Our measured settling times agree with that prediction to within "
-            f"{fmt(max(agree))} s, so they are a property of the Table-2 gains, not of our "
-            "numerics. "
-        )
     if gaps:
         text += (
             f"The paper's values differ from ours by {fmt(min(gaps))} to {fmt(max(gaps))} s "
-            "(paper - ours); the printed gains do not imply the paper's settling times."
+            "(paper - ours)."
         )
     return [Heading("Settling times", 3), Para(text), Bullets(tuple(items))]
 
 
 def _explain_wind_faults(an: Any) -> list[Block]:
+    w0 = next((r for r in getattr(an, "wind", []) if "wB" in r), None)
     items = []
     for alpha in (1.0, 0.95, 0.9):
         b = f"FO = {alpha:g}"
@@ -418,14 +421,52 @@ def _explain_wind_faults(an: Any) -> list[Block]:
         Heading("Deviations under wind (Aw) and faults (Af)", 3),
         Para(
             "Aw and Af are differences between paired runs of the same controller (degrees for "
-            "psi and theta, metres for q and s; the paper states no unit, spec item 27). The "
-            "wind of (62) gives [wB, wC, wp] = [312, 99, 4.9] N on a crane whose luff channel "
-            "carries about 1e6 N m, and the switching gains eta are 1e-3 of the errors' scale, "
-            "so the deviations are set by how the nominal-model controller rejects an "
-            "unmodelled force."
+            "psi and theta, metres for q and s; the paper states no unit, spec item 27)."
+            + (
+                f" The wind (62) gives [wB, wC, wp] = [{fmt(w0['wB'])}, {fmt(w0['wC'])}, "
+                f"{fmt(w0['wp'])}] N, while at the target the luff channel holds a static "
+                f"{fmt(abs(w0['hold_psi']))} N m and the extension {fmt(abs(w0['hold_q']))} N; "
+                "the deviations are set by how the nominal-model controller rejects this "
+                "small unmodelled force."
+                if w0
+                else ""
+            )
         ),
         Bullets(tuple(items)),
     ]
+    wind_items = []
+    for r in getattr(an, "wind", []):
+        if "Weq_q" not in r:
+            continue
+        label = f"NFOC alpha = {r['alpha']:g}" if r["controller"] == "nfoc" else "SMC"
+        within = abs(r["Weq_psi"]) <= r["cap_psi"]
+        if within:
+            luff = (
+                f"lies within the capacity {fmt(r['cap_psi'])} N m, so the luff moves only "
+                "through the swing term of its sliding variable: rho_22 / lam_2 Aw_theta = "
+                f"{fmt(r['coupling_psi_deg'])} deg (quasi-static)"
+            )
+        else:
+            luff = (
+                f"exceeds the capacity {fmt(r['cap_psi'])} N m: a direct push of up to "
+                f"{fmt(r['static_psi_deg'])} deg (quasi-static) adds to the swing term "
+                f"rho_22 / lam_2 Aw_theta = {fmt(r['coupling_psi_deg'])} deg"
+            )
+        wind_items.append(
+            f"{label}: in the extension channel the wind gives Weq = {fmt(r['Weq_q'])} N "
+            f"against a switching capacity of {fmt(r['cap_q'])} N; the excess would displace "
+            f"the boom by {fmt(r['static_q_m'])} m if the pulse lasted (quasi-static bound); "
+            f"measured Aw_q = {fmt(r['Aw_q'])} m. In the luff channel Weq = "
+            f"{fmt(r['Weq_psi'])} N m {luff}; measured Aw_psi = {fmt(r['Aw_psi'])} deg."
+        )
+    if wind_items:
+        blocks.append(
+            Para(
+                "Where the wind deviations come from, channel by channel (evaluated at the "
+                "target with the pulse's amplitudes; `telecrane.reproduce.wind_prediction`):"
+            )
+        )
+        blocks.append(Bullets(tuple(wind_items)))
     fr = an.faults
     sent = []
     for ctrl in ("nfoc", "smc"):
@@ -560,35 +601,28 @@ TABLE_STAB = "stabilised PID (ours; paper column: its PID)"
 def _explain_sensitivity(an: Any) -> list[Block]:
     if not an.sensitivity:
         return []
-    rows = []
-    for r in an.sensitivity:
-        rows.append(
-            (
-                r["title"],
-                r["status"],
-                *(fmt(r.get(f"maxdev_{o}")) for o in ("psi", "q", "s", "theta")),
-                *(fmt(r.get(f"ess_{o}")) for o in ("psi", "q", "s", "theta")),
-            )
+    outs = ("psi", "q", "s", "theta")
+    rows = [
+        (
+            r["title"],
+            r["status"],
+            *(fmt(r.get(f"maxdev_{o}")) for o in outs),
+            *(fmt(r.get(f"ess_{o}")) for o in outs),
         )
-    worst = {
-        o: max(
-            (
-                r.get(f"maxdev_{o}", math.nan)
-                for r in an.sensitivity
-                if _finite(r.get(f"maxdev_{o}"))
-            ),
-            default=math.nan,
-        )
-        for o in ("psi", "q", "s", "theta")
-    }
-    return [
+        for r in an.sensitivity
+    ]
+    worst = {}
+    for o in outs:
+        vals = [r.get(f"maxdev_{o}") for r in an.sensitivity if _finite(r.get(f"maxdev_{o}"))]
+        worst[o] = max(vals) if vals else math.nan
+    out: list[Block] = [
         Heading("Sensitivity (Section 4.3)", 3),
         Para(
             "NFOC at alpha = 0.95 with wind and faults; the true plant changes, the controller "
             "keeps the nominal model. Largest change of any output against the nominal plant: "
             f"luff {fmt(worst['psi'])} deg, extension {fmt(worst['q'])} m, hoist "
             f"{fmt(worst['s'])} m, swing {fmt(worst['theta'])} deg. The paper shows this study "
-            "only as a figure (Fig. 11), so there is no published number to compare."
+            "only as a figure (Fig. 11) and calls the outputs consistent; it gives no number."
         ),
         Table(
             (
@@ -607,6 +641,35 @@ def _explain_sensitivity(an: Any) -> list[Block]:
             caption="Sensitivity: change against the nominal plant",
         ),
     ]
+    items = []
+    for r in an.sensitivity:
+        if "pred_change_q" not in r:
+            continue
+        within = abs(r["dL_psi"]) <= r["switch_capacity_psi"]
+        items.append(
+            f"{r['title']}: the model mismatch at rest is dL = {fmt(r['dL_q'])} N in the "
+            f"extension channel, against a switching capacity Meq eta = "
+            f"{fmt(r['switch_capacity_q'])} N; the excess, carried by the linear terms "
+            "(stiffness Meq lam^2) and amplified by the fractional memory factor "
+            f"Gamma(1 - nu) T^nu = {fmt(r['memory_gain'])}, predicts a change of the final "
+            f"extension error of {fmt(r['pred_change_q'])} m; measured "
+            f"{fmt(r['meas_change_q'])} m. In the luff channel dL = {fmt(r['dL_psi'])} N m lies "
+            f"{'within' if within else 'beyond'} the switching capacity "
+            f"{fmt(r['switch_capacity_psi'])} N m: predicted change "
+            f"{fmt(r['pred_change_psi'])} deg, measured {fmt(r['meas_change_psi'])} deg."
+        )
+    if items:
+        out.append(
+            Para(
+                "Why: the law (43) cancels the *nominal* model, so a changed payload mass leaves "
+                "a static force the controller does not know. The estimator cannot take it up "
+                "(its Gaussians act only near the target and its rate carries Meq^-1), the "
+                "switching gains eta are small, and no term integrates the error. The offsets "
+                "follow from the numbers (`telecrane.reproduce.static_offset_prediction`):"
+            )
+        )
+        out.append(Bullets(tuple(items)))
+    return out
 
 
 def _literal_key(r: dict, an: Any) -> tuple[str, str]:

@@ -1030,6 +1030,89 @@ def static_offset_prediction(res: Any, ref: Any = None) -> dict[str, float]:
     return out
 
 
+def wind_prediction(res: Any, aw_theta_deg: float = math.nan) -> dict[str, float]:
+    """Quasi-static estimate of the wind deviation of the actuated outputs (Aw).
+
+    The wind enters the reduced dynamics as ``Weq(q, w)`` (eq. 14), unknown to the
+    controller. Evaluated at the target with the pulse's amplitudes: the switching term
+    absorbs up to ``Meq_i eta_i`` (NFOC) or ``K_i Jua_i`` (SMC); the excess, if the pulse
+    lasted long enough, would displace channel i by ``excess_i / (Meq_i lam_i^2)``
+    (alpha = 1). The luff channel also answers to the swing through rho: in sliding,
+    ``lam ea_psi + rho_22 e_theta ~ 0`` quasi-statically, so a swing deviation ``Aw_theta``
+    shifts the luff by about ``rho_22 / lam_2 Aw_theta``.
+    Returns ``Weq``, the capacities and both estimates; empty if the model cannot be built.
+    """
+    try:
+        from telecrane.crane import CraneModel, CraneParams, ModelOptions
+        from telecrane.disturbances import WindPulse
+    except ImportError:  # pragma: no cover
+        return {}
+    scn = _scn(res)
+    w = scn.get("wind")
+    if not isinstance(w, dict):
+        return {}
+    try:
+        opts = ModelOptions(**scn.get("model_options", {}))
+        nom = CraneModel(params=CraneParams(**scn["nominal"]), options=opts)
+        pulse = WindPulse(**{k: tuple(v) if isinstance(v, list) else v for k, v in w.items()})
+    except (KeyError, TypeError, ValueError):
+        return {}
+    q_t = np.asarray(res.ref, dtype=float)
+    weq = np.asarray(nom.weq(q_t, pulse.forces(0.5 * (pulse.t_on + pulse.t_off))))
+    Meq = np.diag(np.asarray(nom.reduced(q_t, np.zeros(5)).Meq))
+    c = scn.get("controller", {})
+    lam = np.asarray(c["lam"], dtype=float)
+    rho = np.asarray(c["rho"], dtype=float)
+    if "K" in c:  # SMC: K sgn(s) acts on Ua directly; Jua = diag(1, cos psi, 1) maps it to Q
+        cap = np.asarray(c["K"], dtype=float) * np.array([1.0, math.cos(q_t[1]), 1.0])
+    elif "eta" in c:  # NFOC: Meq eta sgn(e) inside the bracket of (43)
+        cap = Meq * np.asarray(c["eta"], dtype=float)
+    else:
+        return {}
+    excess = np.maximum(np.abs(weq) - cap, 0.0)
+    static = excess / (Meq * lam**2)
+    amps = np.asarray(pulse.forces(0.5 * (pulse.t_on + pulse.t_off)), dtype=float)
+    L_hold = np.asarray(nom.reduced(q_t, np.zeros(5)).L_nom)
+    return {
+        "wB": float(amps[0]),
+        "wC": float(amps[1]),
+        "wp": float(amps[2]),
+        "hold_psi": float(L_hold[1]),
+        "hold_q": float(L_hold[2]),
+        "Weq_psi": float(weq[1]),
+        "Weq_q": float(weq[2]),
+        "cap_psi": float(cap[1]),
+        "cap_q": float(cap[2]),
+        "static_psi_deg": float(static[1]) * _DEG,
+        "static_q_m": float(static[2]),
+        "coupling_psi_deg": float(rho[1, 1] / lam[1]) * aw_theta_deg,
+    }
+
+
+def analyse_wind(results: Mapping[str, Any]) -> list[dict]:
+    """Measured Aw of psi and q beside :func:`wind_prediction`, for the NFOC orders and SMC."""
+    from telecrane.metrics import disturbance_deviation
+
+    rows = []
+    for ctrl, alpha in (("nfoc", 1.0), ("nfoc", 0.95), ("nfoc", 0.9), ("smc", None)):
+        rw = results.get(_main_id(ctrl, alpha, "wind"))
+        r0 = results.get(_main_id(ctrl, alpha, "none"))
+        if not (_usable(rw) and _usable(r0)):
+            continue
+        aw = disturbance_deviation(rw, r0, _wind_on(rw), "Aw")
+        pred = wind_prediction(rw, float(aw["theta"]))
+        rows.append(
+            {
+                "controller": ctrl,
+                "alpha": alpha,
+                "run": rw.scenario.get("name", ""),
+                **{f"Aw_{o}": float(aw[o]) for o in OUTPUTS},
+                **pred,
+            }
+        )
+    return rows
+
+
 def analyse_faults(results: Mapping[str, Any]) -> list[dict]:
     """Af of the literal and the 80 % readings of the luff fault, per controller."""
     from telecrane.metrics import disturbance_deviation
@@ -1111,6 +1194,7 @@ class Analysis:
     estimator: list[dict]
     faults: list[dict]
     swing: list[dict]
+    wind: list[dict] = field(default_factory=list)
     figures: list[tuple[str, str, Path, Path]] = field(default_factory=list)
     missing_figures: list[str] = field(default_factory=list)
 
@@ -1160,6 +1244,7 @@ def analyse(
         estimator=analyse_pairs(results, plan, "estimator"),
         faults=analyse_faults(results),
         swing=analyse_swing(results),
+        wind=analyse_wind(results),
     )
 
 
@@ -1556,6 +1641,7 @@ def analyse_and_write(
         ("sensitivity", an.sensitivity),
         ("estimator", an.estimator),
         ("fault_readings", an.faults),
+        ("wind", an.wind),
         ("swing", an.swing),
     ):
         files += _write_frame(pd.DataFrame(rows), tdir / name)

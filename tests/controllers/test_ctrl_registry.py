@@ -117,6 +117,37 @@ def test_run_arguments_are_validated(model, ref, x0):
         c.init(model, ref, x0, 0.0, 10)
     with pytest.raises(ConfigError, match="n_steps: expected"):
         c.compile(model, ref, x0, 1e-3, 0)
+    with pytest.raises(ConfigError, match=r"expected a telecrane\.crane\.CraneModel"):
+        c.init("model", ref, x0, 1e-3, 10)
+    with pytest.raises(ConfigError, match="WindPulse"):
+        make_controller("foc").with_truth(model, wind=(1.0, 2.0, 3.0))
     st = c.init(model, ref, x0, 1e-3, 10)
     with pytest.raises(ConfigError, match="shape"):
         c.step(st, 0, 0.0, x0[:9])
+
+
+def test_controllers_and_states_pickle(model, ref, x0):
+    """Sweeps ship configs and controllers to worker processes: they must pickle."""
+    import pickle
+
+    for name in CONTROLLERS:
+        c = make_controller(name)
+        c2 = pickle.loads(pickle.dumps(c))
+        assert type(c2) is type(c) and c2.config == c.config
+    st = make_controller("nfoc").init(model, ref, x0, 1e-3, 20)
+    st2 = pickle.loads(pickle.dumps(st))
+    assert st2.k == st.k and np.array_equal(st2.W, st.W)
+
+
+@pytest.mark.parametrize("n_steps", [1, 2])
+def test_very_short_runs(model, ref, x0, n_steps):
+    """n_steps = 1 or 2 with the fast history (its kernel needs more than one step of range)."""
+    for name in CONTROLLERS:
+        c = make_controller(name)
+        st = c.init(model, ref, x0, 1e-3, n_steps)
+        cc = c.compile(model, ref, x0, 1e-3, n_steps)
+        u2, i2 = np.zeros(3), np.zeros(6)
+        for k in range(n_steps + 1):
+            st, u, _ = c.step(st, k, k * 1e-3, x0)
+            cc.step_fn(cc.params, cc.state, k, k * 1e-3, x0, u2, i2)
+            assert np.all(np.isfinite(u)) and np.allclose(u, u2, rtol=1e-12)

@@ -99,7 +99,11 @@ def _cases():
         yield FractionalIntegral(mu), GrunwaldLetnikov(), np.sin, ex
 
 
-@pytest.mark.parametrize(("op", "method", "f", "exact"), list(_cases()), ids=lambda v: repr(v) if not callable(v) else None)
+@pytest.mark.parametrize(
+    ("op", "method", "f", "exact"),
+    list(_cases()),
+    ids=lambda v: repr(v) if not callable(v) else None,
+)
 def test_estimated_order_of_convergence(op, method, f, exact):
     """Slope of log(error at t = 1) over 5 step sizes, within 0.2 of the declared order."""
     slope, errs = _eoc(op, method, f, exact, HS)

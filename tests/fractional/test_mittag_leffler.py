@@ -31,18 +31,27 @@ def test_closed_forms():
 
 
 def test_against_mpmath_reference():
-    """Relative error vs mpmath (30 digits, tests/fractional/make_ml_reference.py): < 1e-13."""
+    """Relative error vs mpmath (30 digits, ``make_ml_reference.py``), 0 < a <= 1, z in [-50, 0].
+
+    b in {1, 2}: < 1e-13. b = a: < 1e-12 (measured worst 5e-13 at a = 0.99, z = -50, where
+    E_{a,a} = 4.3e-6 is the small difference of large parts; absolute error 2e-18).
+    """
     rows = list(csv.DictReader(DATA.open()))
-    assert len(rows) >= 200
-    worst = (0.0, None)
+    assert len(rows) >= 300
+    worst: dict[str, tuple[float, object]] = {}
     for r in rows:
         a, b, z = float(r["a"]), float(r["b"]), float(r["z"])
         ref = float(r["E_ab_z"])
         got = float(mittag_leffler(np.array([z]), a, b)[0])
         rel = abs(got - ref) / abs(ref)
-        if rel > worst[0]:
-            worst = (rel, (a, b, z, got, ref))
-    assert worst[0] < 1e-13, f"largest relative error {worst[0]:.3e} at (a, b, z, got, ref) = {worst[1]}"
+        key = "b=a" if (b == a and a != 1.0) else "b in {1, 2}"
+        if rel >= worst.get(key, (0.0, None))[0]:
+            worst[key] = (rel, (a, b, z, got, ref))
+    limits = {"b in {1, 2}": 1e-13, "b=a": 1e-12}
+    for key, (rel, where) in worst.items():
+        assert rel < limits[key], (
+            f"{key}: largest relative error {rel:.3e} at (a, b, z, got, ref) = {where}"
+        )
 
 
 def test_vectorised_shapes_and_types():

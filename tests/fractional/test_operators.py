@@ -24,13 +24,13 @@ def test_operator_ranges():
     assert RiemannLiouvilleDerivative(0.0).nu == 0.0
     assert FractionalIntegral(1.9).order == -1.9
     for bad in (0.0, -0.1, 1.01, math.nan, math.inf):
-        with pytest.raises(ConfigError, match="CaputoDerivative.nu"):
+        with pytest.raises(ConfigError, match=r"CaputoDerivative\.nu"):
             CaputoDerivative(bad)
     for bad in (-1e-9, 1.2, math.nan):
-        with pytest.raises(ConfigError, match="RiemannLiouvilleDerivative.nu"):
+        with pytest.raises(ConfigError, match=r"RiemannLiouvilleDerivative\.nu"):
             RiemannLiouvilleDerivative(bad)
     for bad in (0.0, -1.0, math.inf):
-        with pytest.raises(ConfigError, match="FractionalIntegral.mu"):
+        with pytest.raises(ConfigError, match=r"FractionalIntegral\.mu"):
             FractionalIntegral(bad)
     for bad in ("0.5", True, None):
         with pytest.raises(ConfigError, match="real number"):

@@ -70,9 +70,17 @@ def test_exact_stream_equals_whole_signal_45000():
 
 @pytest.mark.parametrize(
     "op",
-    [CaputoDerivative(0.3), CaputoDerivative(1.0), RiemannLiouvilleDerivative(0.0)]
-    + [RiemannLiouvilleDerivative(0.7), FractionalIntegral(0.4), FractionalIntegral(1.0)]
-    + [FractionalIntegral(1.6), FractionalIntegral(2.0), FractionalIntegral(2.7)],
+    [
+        CaputoDerivative(0.3),
+        CaputoDerivative(1.0),
+        RiemannLiouvilleDerivative(0.0),
+        RiemannLiouvilleDerivative(0.7),
+        FractionalIntegral(0.4),
+        FractionalIntegral(1.0),
+        FractionalIntegral(1.6),
+        FractionalIntegral(2.0),
+        FractionalIntegral(2.7),
+    ],
     ids=repr,
 )
 @pytest.mark.parametrize("history", ["exact", "fast"])
@@ -94,13 +102,18 @@ def test_integer_limits_are_exact(history):
     n, h = 2000, 0.01
     f = _signals(n, h)
     t = np.arange(n) * h
+    np.testing.assert_array_equal(evaluate(RiemannLiouvilleDerivative(0.0), f, h), f)
     # nu = 1 Caputo: backward difference (f_k - f_{k-1}) / h, 0 at k = 0
     out = stream(CaputoDerivative(1.0), h, 3, n, history=history).run(f)
     bd = np.vstack([np.zeros((1, 3)), np.diff(f, axis=0) / h])
     assert np.max(np.abs(out - bd)) <= 1e-12 * np.max(np.abs(bd))
+    # nu = 1 Riemann-Liouville: the same with f_{-1} = 0, i.e. f_0 / h at k = 0
+    out = stream(RiemannLiouvilleDerivative(1.0), h, 3, n, history=history).run(f)
+    bd[0] = f[0] / h
+    assert np.max(np.abs(out - bd)) <= 1e-12 * np.max(np.abs(bd))
     # nu = 0 Riemann-Liouville: the identity
     out = stream(RiemannLiouvilleDerivative(0.0), h, 3, n, history=history).run(f)
-    assert np.max(np.abs(out - f)) < 1e-12, np.max(np.abs(out - f))
+    np.testing.assert_array_equal(out, f)
     # mu = 1: cumulative trapezoid
     out = stream(FractionalIntegral(1.0), h, 3, n, history=history).run(f)
     ct = cumulative_trapezoid(f, t, axis=0, initial=0.0)
@@ -110,7 +123,9 @@ def test_integer_limits_are_exact(history):
 def test_first_sample_values():
     f0 = np.array([2.0, -1.0, 0.5])
     for nu in (0.1, 0.2, 0.9):
-        _, v = stream(CaputoDerivative(nu), H, 3, 10).step(stream(CaputoDerivative(nu), H, 3, 10).init(), f0)
+        _, v = stream(CaputoDerivative(nu), H, 3, 10).step(
+            stream(CaputoDerivative(nu), H, 3, 10).init(), f0
+        )
         assert np.all(v == 0.0)
         s = stream(RiemannLiouvilleDerivative(nu), H, 3, 10)
         _, v = s.step(s.init(), f0)
@@ -224,3 +239,18 @@ def test_bad_input_is_refused():
         stream(0.5, H, 1, 10)
     with pytest.raises(ConfigError, match=r"\(n, 2\)"):
         s.run(np.zeros((2, 3)))
+
+
+@pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])
+def test_requested_tolerance_controls_the_error(tol):
+    """The fast history's difference from the exact one follows the requested kernel tolerance."""
+    n = 20_000
+    f = _signals(n, H)
+    op = CaputoDerivative(0.5)
+    exact = evaluate(op, f, H)
+    s = stream(op, H, 3, n, history="fast", tol=tol)
+    rel = np.max(np.abs(s.run(f) - exact)) / np.max(np.abs(exact))
+    assert rel <= tol, f"tol={tol}: max rel diff {rel:.3e} with {s.n_exp} exponentials"
+    assert s.soe_error <= tol
+    if tol >= 1e-9:
+        assert s.n_exp < stream(op, H, 3, n, history="fast", tol=1e-12).n_exp

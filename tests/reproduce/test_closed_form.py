@@ -53,12 +53,16 @@ def test_alpha_one_matches_the_exponential_closed_form():
 
     def ea_exact(tt):
         tt = np.asarray(tt)
-        before = ea0 * np.exp(-lam * tt) + (e0 + c) * tt * np.exp(-lam * tt) - c * (
-            1 - np.exp(-lam * tt)
-        ) / lam
-        at = ea0 * math.exp(-lam * t_star) + (e0 + c) * t_star * math.exp(-lam * t_star) - c * (
-            1 - math.exp(-lam * t_star)
-        ) / lam
+        before = (
+            ea0 * np.exp(-lam * tt)
+            + (e0 + c) * tt * np.exp(-lam * tt)
+            - c * (1 - np.exp(-lam * tt)) / lam
+        )
+        at = (
+            ea0 * math.exp(-lam * t_star)
+            + (e0 + c) * t_star * math.exp(-lam * t_star)
+            - c * (1 - math.exp(-lam * t_star)) / lam
+        )
         return np.where(tt < t_star, before, at * np.exp(-lam * (tt - t_star)))
 
     err = np.max(np.abs(out["ea"] - ea_exact(t)))

@@ -59,9 +59,8 @@ def test_transcription_matches_the_paper_text():
         tokens = text.split()
         assert metric in tokens, f"line {line}: {text!r} lacks the row label {metric}"
         after = tokens[tokens.index(metric) + 1 :]
-        assert after[-4:] == [v.printed for v in sorted(vals, key=lambda v: OUTPUTS.index(v.output))], (
-            f"line {line}: {text!r}"
-        )
+        printed = [v.printed for v in sorted(vals, key=lambda v: OUTPUTS.index(v.output))]
+        assert after[-4:] == printed, f"line {line}: {text!r}"
     for rng in TEXT_SWING_RANGES.values():
         # the quoted range may wrap onto the next line of the extraction
         text = " ".join(lines[rng.line - 1 : rng.line + 1]).replace("\u2212", "-")

@@ -24,8 +24,13 @@ def _result(status="ok", n=6001, t_end=45.0, amp=1.0):
     x[:, 4] = amp * 0.02 * np.sin(2 * t) * np.exp(-t / 10)
     u = np.column_stack([294.3 + np.sign(np.sin(50 * t)), 2.2e5 + 0 * t, 8.1e3 + 0 * t])
     return SimulationResult(
-        t=t, x=x, u=u, ref=np.array([18.26, np.pi / 3, 1.5, 3.0, 0.0]),
-        e=np.zeros((n, 3)), Lhat=1e-4 * np.column_stack([np.sin(t)] * 3), status=status,
+        t=t,
+        x=x,
+        u=u,
+        ref=np.array([18.26, np.pi / 3, 1.5, 3.0, 0.0]),
+        e=np.zeros((n, 3)),
+        Lhat=1e-4 * np.column_stack([np.sin(t)] * 3),
+        status=status,
         t_fail=t_end if status != "ok" else float("nan"),
         scenario={"wind": {"t_on": 20.0, "t_off": 25.0}, "faults": {"t_on": [30.0, 25.0, 32.0]}},
     )
@@ -47,8 +52,11 @@ def test_decimate_keeps_envelope_and_bounds_size():
 
 
 def test_figures_are_written_as_png_and_svg(tmp_path):
-    runs = {"alpha = 1": _result(), "alpha = 0.9": _result(amp=2.0),
-            "diverging": _result(status="diverged", n=3001, t_end=22.5)}
+    runs = {
+        "alpha = 1": _result(),
+        "alpha = 0.9": _result(amp=2.0),
+        "diverging": _result(status="diverged", n=3001, t_end=22.5),
+    }
     base = {"alpha = 1": _result(amp=0.5), "alpha = 0.9": _result(amp=0.5)}
     figs = {
         "out": P.figure_output_cases(runs, "psi", baselines=base),
@@ -63,15 +71,25 @@ def test_figures_are_written_as_png_and_svg(tmp_path):
         assert b"<svg" in svg.read_bytes()[:2000]
     legend = [t.get_text() for t in figs["grid"].axes[0].get_legend().get_texts()]
     assert any("diverged at t = 22.50 s" in s for s in legend), legend
-    assert "luff" in figs["out"].axes[0].get_ylabel() and "[deg]" in figs["out"].axes[0].get_ylabel()
-    with pytest.raises(ConfigError, match="unknown signal 'nope'.*psi"):
+    ylabel = figs["out"].axes[0].get_ylabel()
+    assert "luff" in ylabel and "[deg]" in ylabel
+    with pytest.raises(ConfigError, match=r"unknown signal 'nope'.*psi"):
         P.figure_outputs_grid(runs, names=("nope",))
 
 
 @pytest.mark.parametrize(
     ("value", "text"),
-    [(None, "X"), (float("nan"), "n/a"), (float("inf"), "inf"), (0.0, "0"), (0.24, "0.24"),
-     (12.3456, "12.35"), (5e-3, "0.005"), (1.5e-5, "1.500e-05"), (220735.5, "2.207e+05")],
+    [
+        (None, "X"),
+        (float("nan"), "n/a"),
+        (float("inf"), "inf"),
+        (0.0, "0"),
+        (0.24, "0.24"),
+        (12.3456, "12.35"),
+        (5e-3, "0.005"),
+        (1.5e-5, "1.500e-05"),
+        (220735.5, "2.207e+05"),
+    ],
 )
 def test_fmt(value, text):
     assert rep.fmt(value) == text

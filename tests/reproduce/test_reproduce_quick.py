@@ -20,9 +20,18 @@ from telecrane.results import SimulationResult
 from telecrane.scenario import Scenario
 
 FIGURES = [
-    "fig02_drum_rotation", "fig03_boom_luff", "fig04_boom_extension", "fig05_rope_length",
-    "fig06_payload_swing", "fig07_drum_torque", "fig08_luff_force", "fig09_telescopic_force",
-    "fig10_estimator", "fig11_robustness", "fig12_pid", "fig13_smc",
+    "fig02_drum_rotation",
+    "fig03_boom_luff",
+    "fig04_boom_extension",
+    "fig05_rope_length",
+    "fig06_payload_swing",
+    "fig07_drum_torque",
+    "fig08_luff_force",
+    "fig09_telescopic_force",
+    "fig10_estimator",
+    "fig11_robustness",
+    "fig12_pid",
+    "fig13_smc",
 ]
 
 
@@ -30,8 +39,9 @@ FIGURES = [
 def out(tmp_path_factory):
     d = tmp_path_factory.mktemp("repro") / "results"
     docs = d.parent / "docs_figures"
-    rc = main(["reproduce", "--quick", "--out", str(d), "--no-progress",
-               "--docs-figures", str(docs)])
+    rc = main(
+        ["reproduce", "--quick", "--out", str(d), "--no-progress", "--docs-figures", str(docs)]
+    )
     assert rc == 0, (d / "summary.csv").read_text() if (d / "summary.csv").exists() else rc
     return d
 
@@ -50,8 +60,14 @@ def test_every_file_is_written(out):
     plan = R.build_plan()
     for spec in plan:
         d = out / "runs" / spec.id
-        for f in ("timeseries.csv", "timeseries.parquet", "scenario.json", "scenario.toml",
-                  "metrics.json", "result.json"):
+        for f in (
+            "timeseries.csv",
+            "timeseries.parquet",
+            "scenario.json",
+            "scenario.toml",
+            "metrics.json",
+            "result.json",
+        ):
             assert (d / f).is_file(), d / f
 
 
@@ -74,9 +90,19 @@ def _load(out, rid):
 @pytest.mark.parametrize("table", [3, 4])
 def test_tables_hold_the_metrics_of_the_saved_series(out, table):
     df = pd.read_csv(out / "tables" / f"table{table}.csv")
-    assert len(df) == (3 if table == 3 else 3) * 5 * 4
-    assert list(df.columns[:10]) == ["table", "block", "controller", "alpha", "metric", "output",
-                                     "unit", "ours", "paper", "paper_printed"]
+    assert len(df) == 3 * 5 * 4  # three blocks of 5 metrics x 4 outputs in each table
+    assert list(df.columns[:10]) == [
+        "table",
+        "block",
+        "controller",
+        "alpha",
+        "metric",
+        "output",
+        "unit",
+        "ours",
+        "paper",
+        "paper_printed",
+    ]
     checked = 0
     for (ctrl, alpha), grp in df.groupby(["controller", "alpha"], dropna=False):
         a = None if pd.isna(alpha) else float(alpha)
@@ -84,10 +110,16 @@ def test_tables_hold_the_metrics_of_the_saved_series(out, table):
         ids = {d: R._main_id(ctrl, a, d) for d in ("none", "wind", "wind+faults")}
         res = {d: _load(out, i) for d, i in ids.items()}
         om = output_metrics(res["none"]) if res["none"].ok else None
-        aw = disturbance_deviation(res["wind"], res["none"], 20.0, "Aw") if (
-            res["wind"].ok and res["none"].ok) else None
-        af = disturbance_deviation(res["wind+faults"], res["wind"], 25.0, "Af") if (
-            res["wind+faults"].ok and res["wind"].ok) else None
+        aw = (
+            disturbance_deviation(res["wind"], res["none"], 20.0, "Aw")
+            if (res["wind"].ok and res["none"].ok)
+            else None
+        )
+        af = (
+            disturbance_deviation(res["wind+faults"], res["wind"], 25.0, "Af")
+            if (res["wind+faults"].ok and res["wind"].ok)
+            else None
+        )
         for _, row in grp.iterrows():
             pv = paper_value(pctrl, row["metric"], row["output"], a)
             if pv.value is None:
@@ -98,8 +130,11 @@ def test_tables_hold_the_metrics_of_the_saved_series(out, table):
             if src is None:
                 assert pd.isna(row["ours"]) and isinstance(row["note"], str), row
                 continue
-            want = (src.loc[row["metric"], row["output"]] if row["metric"] in ("Mp", "ts", "ess")
-                    else src[row["output"]])
+            want = (
+                src.loc[row["metric"], row["output"]]
+                if row["metric"] in ("Mp", "ts", "ess")
+                else src[row["output"]]
+            )
             if math.isinf(want):
                 assert math.isinf(row["ours"])
             else:
@@ -125,8 +160,11 @@ def test_markdown_tables_and_report_quote_the_computed_numbers(out):
     assert len(cf) == 6
     for _, r in cf.iterrows():
         # each sentence quotes our ess (from Table 3) and the closed-form prediction
-        ess = df[(df["block"] == f"FO = {r['alpha']:g}") & (df["metric"] == "ess")
-                 & (df["output"] == r["output"])]["ours"].iloc[0]
+        ess = df[
+            (df["block"] == f"FO = {r['alpha']:g}")
+            & (df["metric"] == "ess")
+            & (df["output"] == r["output"])
+        ]["ours"].iloc[0]
         assert f"our ess is {fmt(ess)}" in report
         assert f"prediction is {fmt(r['ess_pred'])}" in report
     for oc in csv.DictReader(open(out / "summary.csv", encoding="utf-8")):
@@ -178,8 +216,28 @@ def test_a_failed_run_does_not_stop_the_others(tmp_path):
     d_good["t_end"] = 0.5
     d_bad = dict(d_good, Ts=-1.0)
     (tmp_path / "runs").mkdir()
-    outcomes = R._execute([(bad, d_bad), (good, d_good)], tmp_path / "runs", 2, "compiled",
-                          progress=False, console=None)
+    outcomes = R._execute(
+        [(bad, d_bad), (good, d_good)],
+        tmp_path / "runs",
+        2,
+        "compiled",
+        progress=False,
+        console=None,
+    )
     assert outcomes["bad"].status == "error" and "Ts" in outcomes["bad"].message
     assert outcomes["good"].status == "ok"
     assert (tmp_path / "runs" / "good" / "timeseries.csv").is_file()
+
+
+def test_the_reports_explanations_hold_in_numbers(out):
+    # The report explains the sensitivity offsets by the static model mismatch and the
+    # fractional ess by the Mittag-Leffler closed form; both must agree with the runs (10 %).
+    sens = pd.read_csv(out / "tables" / "sensitivity.csv")
+    assert len(sens) == 2
+    for _, r in sens.iterrows():
+        assert abs(r["pred_change_q"] - r["meas_change_q"]) <= 0.1 * abs(r["meas_change_q"]), r
+    cf = pd.read_csv(out / "tables" / "closed_form.csv")
+    for _, r in cf[cf["alpha"] < 1].iterrows():
+        assert abs(r["ess_meas"] - r["ess_pred"]) <= 0.1 * r["ess_pred"], r.to_dict()
+    nominal = R.static_offset_prediction(_load(out, "nfoc-a0.95-wf"))
+    assert nominal["dL_q"] == 0.0 and nominal["pred_change_q"] == 0.0

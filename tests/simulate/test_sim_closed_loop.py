@@ -232,3 +232,22 @@ def test_sampled_mode_converges_to_the_continuous_mode_with_order_one():
     slope = np.polyfit(np.log(Tss), np.log(errs), 1)[0]
     print("sampled vs continuous, max|dq| at Ts =", Tss, ":", errs, "fitted order", slope)
     assert abs(slope - 1.0) <= 0.2, slope
+
+
+def test_wind_and_fault_deviations_aw_af():
+    """Aw and Af (spec section 6) from three real runs of NFOC alpha = 0.9. Measured: the
+    wind pulse moves the boom by a few tenths of a degree, while the printed faults
+    (Delta = 1e-5) are rejected almost entirely (spec section 5)."""
+    from telecrane import metrics
+
+    nominal = run_paper(controller="nfoc", alpha=0.9)
+    wind = run_paper(controller="nfoc", alpha=0.9, disturbance="wind")
+    both = run_paper(controller="nfoc", alpha=0.9, disturbance="wind+faults")
+    aw = metrics.disturbance_deviation(wind, nominal, 20.0, "Aw")
+    af = metrics.disturbance_deviation(both, wind, 25.0, "Af")
+    print("Aw:", aw.to_dict(), "\nAf:", af.to_dict())
+    # before the pulse the runs are identical: the deviation really comes from the wind
+    assert np.array_equal(wind.x[: round(20.0 / 1e-3)], nominal.x[: round(20.0 / 1e-3)])
+    assert 0.1 < aw["psi"] < 1.0  # deg
+    assert np.all(af.to_numpy() < 0.1 * aw.to_numpy())
+    assert af["psi"] < 1e-2  # deg

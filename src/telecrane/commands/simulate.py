@@ -173,6 +173,7 @@ def _metrics_doc(res) -> dict[str, Any]:
         "engine": res.engine,
         "mode": res.mode,
         "wall_time": res.wall_time,
+        "setup_time": res.setup_time,
         "note": "non-finite values (e.g. ts = inf: not settled) are written as null",
     }
     flat = metrics.summary(res)
@@ -229,7 +230,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"telecrane simulate: {scn.name}: {res.status} ({res.message})")
     print(
         f"  engine {res.engine}, mode {res.mode}, Ts {scn.Ts:g} s, substeps {scn.substeps}, "
-        f"t_end {scn.t_end:g} s, wall time {res.wall_time:.3f} s"
+        f"t_end {scn.t_end:g} s, loop {res.wall_time:.3f} s (+ {res.setup_time:.3f} s set-up)"
     )
     if res.ok:
         print(metrics.format_table(metrics.output_metrics(res)))

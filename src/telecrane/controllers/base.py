@@ -240,6 +240,16 @@ def validate_run(ref: Any, x0: Any, Ts: Any = None, n_steps: Any = None) -> tupl
     return tuple(out)
 
 
+def check_model(model: Any, role: str = "model") -> Any:
+    """The controllers need a :class:`telecrane.crane.CraneModel` (``reduced`` and ``packed``)."""
+    if not (hasattr(model, "reduced") and hasattr(model, "packed")):
+        raise ConfigError(
+            f"{role}: expected a telecrane.crane.CraneModel (the controller's nominal model), got "
+            f"{type(model).__name__}; build one with CraneModel(CraneParams(...))."
+        )
+    return model
+
+
 def validate_x(x: Any) -> np.ndarray:
     """Validate a plant state given to ``step``."""
     xa = np.asarray(x, dtype=float)

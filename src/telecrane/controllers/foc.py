@@ -36,12 +36,14 @@ from telecrane.controllers.base import (
     Controller,
     _copy_tuple,
     check_k,
+    check_model,
     validate_run,
     validate_x,
 )
 from telecrane.controllers.nfoc import (
     FOLawConfig,
     _law_arrays,
+    _n_max,
     _sliding_numpy,
     _streams,
     outer_step_nb,
@@ -174,11 +176,25 @@ class FOC(Controller):
         faults: Any = None,
     ) -> None:
         super().__init__(config)
+        self._validate_truth(plant, wind, faults)
         self.truth = _Truth(plant, wind, faults)
 
     def with_truth(self, plant: Any = None, wind: Any = None, faults: Any = None) -> FOC:
         """The same oracle given the true plant and disturbances (what the simulator applies)."""
         return FOC(self.config, plant, wind, faults)
+
+    @staticmethod
+    def _validate_truth(plant: Any, wind: Any, faults: Any) -> None:
+        if plant is not None:
+            check_model(plant, "FOC.with_truth plant")
+        if wind is not None and not hasattr(wind, "forces"):
+            raise ConfigError(
+                f"FOC.with_truth: expected a WindPulse or None, got {type(wind).__name__}."
+            )
+        if faults is not None and not hasattr(faults, "force"):
+            raise ConfigError(
+                f"FOC.with_truth: expected ActuatorFaults or None, got {type(faults).__name__}."
+            )
 
     def with_config(self, **changes: Any) -> FOC:
         return FOC(dataclasses.replace(self.config, **changes), *self.truth)
@@ -189,8 +205,9 @@ class FOC(Controller):
     def init(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int) -> FOCState:
         """Initial state (``model`` is used only if no true plant was given)."""
         ref, x0, Ts, n_steps = validate_run(ref, x0, Ts, n_steps)
+        check_model(model)
         cfg = self.config
-        da, outer, _ = _streams(cfg, Ts, n_steps + 1, False)
+        da, outer, _ = _streams(cfg, Ts, _n_max(n_steps), False)
         ctx = _FOCContext(
             cfg,
             self._plant(model),
@@ -229,8 +246,9 @@ class FOC(Controller):
         from telecrane.disturbances import ActuatorFaults, WindPulse
 
         ref, x0, Ts, n_steps = validate_run(ref, x0, Ts, n_steps)
+        check_model(model)
         cfg = self.config
-        da, outer, _ = _streams(cfg, Ts, n_steps + 1, False)
+        da, outer, _ = _streams(cfg, Ts, _n_max(n_steps), False)
         wind = WindPulse.none() if self.truth.wind is None else self.truth.wind
         faults = ActuatorFaults.none() if self.truth.faults is None else self.truth.faults
         params = FOCParams(
@@ -269,6 +287,7 @@ class FOC(Controller):
                 f"FOC.continuous_form: exists for alpha = 1 only, got alpha={cfg.alpha}."
             )
         ref, x0 = validate_run(ref, x0)
+        check_model(model)
         ctx = _FOCContext(
             cfg,
             self._plant(model),

@@ -150,15 +150,18 @@ class LimitedController:
         return np.full(3, np.nan) if self.limits.u_init is None else np.array(self.limits.u_init)
 
     def init(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int) -> LimitedState:
+        """The wrapped controller's initial state plus the previous output (``u_init``)."""
         return LimitedState(self.controller.init(model, ref, x0, Ts, n_steps), self._u0(), Ts)
 
     def step(self, state: LimitedState, k: int, t: float, x: Any):
+        """The wrapped step, then the limits; ``info`` is the wrapped controller's. Pure."""
         inner, u_raw, info = self.controller.step(state.inner, k, t, x)
         prev = None if np.any(np.isnan(state.u_prev)) else state.u_prev
         u = self.limits.apply(u_raw, prev, state.Ts)
         return LimitedState(inner, u.copy(), state.Ts), u, info
 
     def compile(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int):
+        """The wrapped compiled step followed by :func:`apply_limits_nb`."""
         cc = self.controller.compile(model, ref, x0, Ts, n_steps)
         lo, hi = self.limits.bounds
         du = (

@@ -45,6 +45,7 @@ from telecrane.controllers.base import (
     check_bool,
     check_choice,
     check_k,
+    check_model,
     check_positive_float,
     config_to_dict,
     set_field,
@@ -184,13 +185,14 @@ class OuterOperator:
         self.nu = nu
         self.split = nu > 1.0
         self.Ts = Ts
-        if cfg.alpha == 1.0:
-            op, n_max = RiemannLiouvilleDerivative(0.0), 2
+        hist = cfg.history
+        if cfg.alpha == 1.0:  # unused (identity): a tiny exact stream, only for numba's types
+            op, n_max, hist = RiemannLiouvilleDerivative(0.0), 2, "exact"
         elif cfg.outer == "caputo":
             op = CaputoDerivative(nu)
         else:
             op = RiemannLiouvilleDerivative(nu - 1.0 if self.split else nu)
-        self.stream = stream(op, Ts, 3, n_max, history=cfg.history, tol=cfg.tol)
+        self.stream = stream(op, Ts, 3, n_max, history=hist, tol=cfg.tol)
 
     @property
     def params(self) -> Any:
@@ -218,6 +220,12 @@ def outer_step_nb(stream_params, split, inv_ts, stream_state, yprev, v, out) -> 
             yprev[i] = y
 
 
+def _n_max(n_steps: int) -> int:
+    """Samples the streams are built for: ``n_steps + 1`` (k = 0..n_steps), at least 3 (the
+    fast history's kernel approximation needs a range of more than one step)."""
+    return max(n_steps + 1, 3)
+
+
 def _streams(cfg: FOLawConfig, Ts: float, n_max: int, need_integral: bool):
     """Build the operators (D^alpha stream, :class:`OuterOperator`, I^{2-alpha} stream).
 
@@ -229,16 +237,17 @@ def _streams(cfg: FOLawConfig, Ts: float, n_max: int, need_integral: bool):
     a = cfg.alpha
     one = a == 1.0
     hist = cfg.history
-    da = stream(CaputoDerivative(a), Ts, 5, 2 if one else n_max, history=hist, tol=cfg.tol)
+    # unused operators are built as tiny exact-history streams (same numba types as the fast
+    # ones, no kernel approximation to build for a 2-sample range)
+    if one:
+        da = stream(CaputoDerivative(a), Ts, 5, 2, history="exact")
+    else:
+        da = stream(CaputoDerivative(a), Ts, 5, n_max, history=hist, tol=cfg.tol)
     outer = OuterOperator(cfg, Ts, n_max)
-    integ = stream(
-        FractionalIntegral(2.0 - a),
-        Ts,
-        15,
-        n_max if need_integral else 2,
-        history=hist,
-        tol=cfg.tol,
-    )
+    if need_integral:
+        integ = stream(FractionalIntegral(2.0 - a), Ts, 15, n_max, history=hist, tol=cfg.tol)
+    else:
+        integ = stream(FractionalIntegral(2.0 - a), Ts, 15, 2, history="exact")
     return da, outer, integ
 
 
@@ -390,8 +399,9 @@ class NFOC(Controller):
     def init(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int) -> NFOCState:
         """Return the initial state for a run of ``n_steps`` samples (see module docstring)."""
         ref, x0, Ts, n_steps = validate_run(ref, x0, Ts, n_steps)
+        check_model(model)
         cfg = self.config
-        da, outer, integ = _streams(cfg, Ts, n_steps + 1, cfg.use_estimator)
+        da, outer, integ = _streams(cfg, Ts, _n_max(n_steps), cfg.use_estimator)
         ctx = _NFOCContext(
             cfg=cfg,
             model=model,
@@ -446,8 +456,9 @@ class NFOC(Controller):
     def compile(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int) -> CompiledController:
         """Return a :class:`CompiledController` running :func:`nfoc_step_nb`."""
         ref, x0, Ts, n_steps = validate_run(ref, x0, Ts, n_steps)
+        check_model(model)
         cfg = self.config
-        da, outer, integ = _streams(cfg, Ts, n_steps + 1, cfg.use_estimator)
+        da, outer, integ = _streams(cfg, Ts, _n_max(n_steps), cfg.use_estimator)
         bnd = np.ones(3) if cfg.boundary is None else np.array(cfg.boundary)
         params = NFOCParams(
             p=np.asarray(model.packed, dtype=np.float64),
@@ -501,6 +512,7 @@ class NFOC(Controller):
                 f"alpha={cfg.alpha}; use the sampled-data path for fractional orders."
             )
         ref, x0 = validate_run(ref, x0)
+        check_model(model)
         la = _law_arrays(cfg, ref)
         beta, c, b = np.array(cfg.beta), np.array(cfg.centres), np.array(cfg.widths)
 

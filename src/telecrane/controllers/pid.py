@@ -44,6 +44,7 @@ from telecrane.controllers.base import (
     as_matrix,
     as_vector,
     check_k,
+    check_model,
     check_positive_float,
     config_to_dict,
     set_field,
@@ -164,6 +165,7 @@ class _PIDBase(Controller):
     def init(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int) -> PIDState:
         """Initial state: zero integral."""
         ref, x0, Ts, n_steps = validate_run(ref, x0, Ts, n_steps)
+        check_model(model)
         ctx = self._context(model, ref, Ts)
         return PIDState(ctx, 0, np.zeros(ctx.n_int), np.zeros(ctx.n_int))
 
@@ -185,6 +187,7 @@ class _PIDBase(Controller):
     def compile(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int):
         """Return a :class:`CompiledController` running :func:`pid_step_nb`."""
         ref, x0, Ts, n_steps = validate_run(ref, x0, Ts, n_steps)
+        check_model(model)
         ctx = self._context(model, ref, Ts)
         params = PIDParams(
             np.asarray(model.packed, dtype=np.float64),
@@ -205,6 +208,7 @@ class _PIDBase(Controller):
     def continuous_form(self, model: Any, ref: Any, x0: Any) -> ContinuousForm:
         """``z`` = the integral state (PID: int eu (2,); StabilisedPID: int ea (3,))."""
         ref, x0 = validate_run(ref, x0)
+        check_model(model)
         ctx = self._context(model, ref, 1.0)
 
         def u_fn(t: float, x: np.ndarray, z: np.ndarray) -> np.ndarray:

@@ -28,6 +28,7 @@ from telecrane.controllers.base import (
     as_vector,
     check_choice,
     check_k,
+    check_model,
     config_to_dict,
     set_field,
     validate_run,
@@ -156,6 +157,7 @@ class SMC(Controller):
     def init(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int) -> SMCState:
         """Initial state (the SMC is static; the state only counts samples)."""
         ref, x0, Ts, n_steps = validate_run(ref, x0, Ts, n_steps)
+        check_model(model)
         return SMCState(self._context(model, ref), 0)
 
     def step(self, state: SMCState, k: int, t: float, x: Any):
@@ -167,6 +169,7 @@ class SMC(Controller):
     def compile(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int):
         """Return a :class:`CompiledController` running :func:`smc_step_nb`."""
         ref, x0, Ts, n_steps = validate_run(ref, x0, Ts, n_steps)
+        check_model(model)
         cfg = self.config
         sgn = -1.0 if cfg.sign == "-" else 1.0
         params = SMCParams(
@@ -184,6 +187,7 @@ class SMC(Controller):
     def continuous_form(self, model: Any, ref: Any, x0: Any) -> ContinuousForm:
         """The SMC as a static law: ``z`` is empty."""
         ref, x0 = validate_run(ref, x0)
+        check_model(model)
         ctx = self._context(model, ref)
 
         def u_fn(t: float, x: np.ndarray, z: np.ndarray) -> np.ndarray:

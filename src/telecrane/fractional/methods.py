@@ -110,6 +110,8 @@ class L1(Method):
         self.order(op)
         n = f.shape[0]
         nu = op.nu
+        if isinstance(op, RiemannLiouvilleDerivative) and nu == 0.0:
+            return f.copy()  # the identity, exactly (the sum below gives it up to round-off)
         g = np.zeros_like(f)
         g[1:] = np.diff(f, axis=0)
         acc = _conv(l1_weights(nu, n), g)

@@ -9,15 +9,18 @@ measuring it against mpmath at 30 digits (``tests/fractional/make_ml_reference.p
   ``b = 2`` and 1.6e-11 for ``a = 1, b = 2``;
 * ``a = 1, b = 1``: ``exp(z)``; ``a = 1, b = 2``: ``expm1(z) / z``;
 * real ``z < 0`` with ``|z|^(1/a) >= 60`` (``0 < a < 1``): the asymptotic series
-  ``E_{a,b}(z) = -sum_{k>=1} z^-k / Gamma(b - a k)`` (Podlubny 1999, Theorem 1.4) truncated at
-  where its terms' envelope is smallest, and used only where that envelope (the error
-  estimate) is below 1e-16 of the value; Garrappa's algorithm loses up to 1.2e-13 relative there for ``b = a``
-  (``E_{a,a}`` decays like ``z^-2``), the series gives about 2e-16;
+  ``E_{a,b}(z) = -sum_{k>=1} z^-k / Gamma(b - a k)`` (Podlubny 1999, Theorem 1.4), truncated
+  where its terms' envelope is smallest and used only where that envelope (the error
+  estimate) is below 1e-16 of the value; there Garrappa's algorithm loses up to 1.2e-13
+  relative for ``b = a`` (``E_{a,a}`` decays like ``z^-2``), the series about 2e-16;
 * real ``z`` returns a real array (the imaginary part of the wrapped result is round-off and is
   checked to be below 1e-12 of the modulus before being dropped).
 
-Measured accuracy on real ``z in [-50, 0]``, ``0 < a <= 1``, ``b in {1, a, 1.5, 2}``: see
-``docs/fractional.md`` (worst relative error about 6e-14, at ``b = a``, ``z = -50``).
+Measured relative error against mpmath on real ``z in [-50, 0]`` (328 points,
+``a in {0.1, 0.25, 0.5, 0.6, 0.75, 0.9, 0.95, 0.99, 1}``): at most 3.7e-14 for ``b = 1``,
+5.8e-15 for ``b = 2`` and 5.0e-13 for ``b = a`` (at ``a = 0.99``, ``z = -50``, where
+``E_{a,a} = 4.3e-6`` is a small difference and Garrappa's algorithm loses digits; absolute
+error 2e-18). See ``docs/fractional.md``.
 """
 
 from __future__ import annotations

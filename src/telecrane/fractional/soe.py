@@ -9,15 +9,16 @@ Section 3), from the Laplace representation, exact for ``x > 0``::
 * ``s in [0, a]``: Gauss-Jacobi quadrature with weight ``s^(beta - 1)`` (the singularity is
   integrated exactly; ``exp(-s x)`` is a polynomial-like function there since ``a X = O(1)``);
 * ``s in [a, S]``: Gauss-Legendre on panels of equal width in ``y = log s`` (the integrand
-  ``exp(beta y - x e^y)`` is analytic and smooth in ``y``), Jiang et al. use dyadic panels in
-  ``s``, which are equal panels of width ``log 2`` in ``y``; wider panels with more nodes give
-  fewer exponentials for the same accuracy;
+  ``exp(beta y - x e^y)`` is analytic and smooth in ``y``). Jiang et al. use dyadic panels in
+  ``s``, i.e. panels of width ``log 2`` in ``y``; wider panels with more nodes give fewer
+  exponentials for the same accuracy (70-86 instead of 88-104 for tol 1e-12 on [1, 45001]);
 * ``s > S``: dropped, ``S`` chosen so that the tail is below ``tol / 10`` at ``x = 1``.
 
-All weights are positive, so summing the exponentials loses nothing to cancellation. The node
-counts are increased until the *measured* maximum relative error on a dense check grid of
-``[1, X]`` (all integers up to 2000 and 4000 log-spaced points) is below ``tol``; the measured
-error is stored with the result. ``beta = 0`` gives the exact single term ``exp(0 x)``.
+All weights are positive, so summing the exponentials loses nothing to cancellation. The
+configurations (Jacobi nodes, Legendre nodes per panel, panel width) are tried from the
+smallest total number of exponentials up; the first whose *measured* maximum relative error on
+a dense check grid of ``[1, X]`` (all integers up to 2000 and 4000 log-spaced points) is below
+``tol`` is kept, with its measured error. ``beta = 0`` gives the exact single term ``exp(0 x)``.
 
 In grid units (``x = t / h``) one approximation serves every step size.
 """
@@ -98,14 +99,22 @@ def _soe_cached(beta: float, x_max: float, tol: float) -> SOE:
     if beta == 0.0:
         return SOE(np.zeros(1), np.ones(1), 0.0, x_max, tol, 0.0)
     x = _check_grid(x_max)
+    x_coarse = np.unique(np.concatenate([np.arange(1.0, 51.0), np.geomspace(1.0, x_max, 300)]))
+    y_range = math.log(x_max) + math.log(math.log(10.0 / tol) + 3.0)
+    candidates = sorted(
+        (n_jac + n_leg * max(1, math.ceil(y_range / width)), n_jac, n_leg, width)
+        for n_leg in range(6, 21, 2)
+        for width in (1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0)
+        for n_jac in (4, 6, 8, 12)
+    )
     best = None
-    for n_leg, width in ((6, 1.0), (8, 1.5), (10, 2.0), (12, 2.0), (16, 2.0), (20, 2.0)):
-        for n_jac in (8, 12, 16, 24):
-            sigma, weight = _build(beta, x_max, tol, n_jac, n_leg, width)
-            err = _rel_error(sigma, weight, beta, x)
-            if err <= tol and (best is None or sigma.size < best.sigma.size):
-                best = SOE(sigma, weight, beta, x_max, tol, err)
-        if best is not None:
+    for _, n_jac, n_leg, width in candidates:  # smallest first; the first that passes wins
+        sigma, weight = _build(beta, x_max, tol, n_jac, n_leg, width)
+        if _rel_error(sigma, weight, beta, x_coarse) > tol:  # cheap screen first
+            continue
+        err = _rel_error(sigma, weight, beta, x)
+        if err <= tol:
+            best = SOE(sigma, weight, beta, x_max, tol, err)
             break
     if best is None:
         raise ConfigError(

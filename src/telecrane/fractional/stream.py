@@ -76,6 +76,7 @@ __all__ = [
 KIND_CAPUTO = 0
 KIND_RL = 1
 KIND_INTEGRAL = 2
+KIND_IDENTITY = 3  # D_RL^0: the identity, exactly
 HISTORY_EXACT = 0
 HISTORY_FAST = 1
 
@@ -84,7 +85,8 @@ class StreamParams(NamedTuple):
     """Packed, immutable parameters of a stream (numba-compatible)."""
 
     kind: int
-    """operator: 0 Caputo (L1), 1 Riemann-Liouville (L1), 2 fractional integral (trapezoidal)"""
+    """operator: 0 Caputo (L1), 1 Riemann-Liouville (L1), 2 fractional integral (trapezoidal),
+    3 identity (Riemann-Liouville of order 0)"""
     history: int
     """0 exact full history, 1 fast (sum of exponentials)"""
     n_channels: int
@@ -154,6 +156,12 @@ def stream_step_nb(params, state, f, out):  # pragma: no cover - compiled
     if k == 0:
         for c in range(c_n):
             state.f0[c] = f[c]
+    if params.kind == KIND_IDENTITY:
+        for c in range(c_n):
+            out[c] = f[c]
+            state.fprev[c] = f[c]
+        state.k[0] = k + 1
+        return
     diff = params.kind != KIND_INTEGRAL
     omega = params.omega
     if params.history == HISTORY_EXACT:
@@ -446,6 +454,8 @@ def stream(
             "stream: expected a CaputoDerivative, RiemannLiouvilleDerivative or "
             f"FractionalIntegral, got {op!r}"
         )
+    if kind == KIND_RL and nu == 0.0:
+        kind = KIND_IDENTITY
     empty = np.zeros(0)
     if history == "exact":
         params = StreamParams(
@@ -454,8 +464,8 @@ def stream(
         )  # fmt: skip
         return Stream(op, h, n_channels, n_max, history, float(tol), params, 0.0)
 
-    if kind != KIND_INTEGRAL and nu == 1.0:
-        # b_m = 0 for m >= 1: no history at all
+    if kind == KIND_IDENTITY or (kind != KIND_INTEGRAL and nu == 1.0):
+        # identity, or b_m = 0 for m >= 1 (nu = 1): no history at all
         sigma = np.zeros(0)
         w0 = np.zeros(0)
         w1 = np.zeros(0)

@@ -321,7 +321,15 @@ def plot_failure_rates(df: pd.DataFrame, path: str | Path) -> Path:
     ax.bar(x, 100 * rate, color="C3", alpha=0.7)
     ax.errorbar(x, 100 * rate, yerr=100 * err, fmt="none", ecolor="k", capsize=4)
     for xi, (k, n) in enumerate(zip(fr["failures"], fr["runs"], strict=True)):
-        ax.text(xi, 100 * rate[xi], f"{k}/{n}", ha="center", va="bottom", fontsize=8)
+        ax.annotate(
+            f"{k}/{n}",
+            (xi, 100 * rate[xi]),
+            xytext=(14, 3),
+            textcoords="offset points",
+            ha="left",
+            va="bottom",
+            fontsize=8,
+        )
     ax.set_xticks(x, fr["controller"])
     ax.set_ylabel("failed runs [%] (95 % Wilson CI)")
     ax.set_ylim(0, max(5.0, 110 * float(np.nanmax(fr["rate_high95"]))))
@@ -403,7 +411,9 @@ def plot_sensitivity(sens: pd.DataFrame, path: str | Path) -> Path:
         ax.set_title(c, fontsize=9)
     if im is not None:
         fig.colorbar(im, ax=list(axes.flat), shrink=0.8, label="Spearman rho")
-    fig.suptitle("Sensitivity: rank correlation of each metric with each input", fontsize=10)
+    fig.suptitle(
+        "Sensitivity: Spearman rank correlation of each metric with each input", fontsize=10, y=1.06
+    )
     return _save(fig, path)
 
 
