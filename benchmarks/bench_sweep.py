@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import os
 import subprocess
 import sys
@@ -62,34 +63,52 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
 
     # --- serial-warm: one warm-up per controller, then one run at a time
+    t0 = time.perf_counter()
     for t in tasks[: len(spec.controllers)]:
         run_case(t.config, t.seed)
+    warmup = time.perf_counter() - t0
     some = tasks[: 2 * args.serial_draws]
     t0 = time.perf_counter()
     n_fail = 0
     for t in some:
         n_fail += run_case(t.config, t.seed)["status"] != "ok"
     wall = time.perf_counter() - t0
-    rows.append(("serial-warm", len(some), wall, n_fail))
+    rows.append(("serial-warm", len(some), wall, n_fail, math.nan))
 
     # --- fresh-process: a new interpreter per run (numba's on-disk cache is warm)
     fresh = [_fresh_process_run(t.config, t.seed) for t in tasks[: args.fresh_runs]]
-    rows.append(("fresh-process", len(fresh), sum(fresh), 0))
+    rows.append(("fresh-process", len(fresh), sum(fresh), 0, math.nan))
 
     # --- the sweep on the local process pool
     for cs in [int(c) for c in args.chunk_sizes.split(",")]:
         with tempfile.TemporaryDirectory() as tmp:
+            stamps: list[float] = []
             t0 = time.perf_counter()
             res = run_sweep(
-                spec, tmp, executor="process", workers=args.workers, chunk_size=cs, reports=False
+                spec,
+                tmp,
+                executor="process",
+                workers=args.workers,
+                chunk_size=cs,
+                reports=False,
+                on_record=lambda r, st=stamps: st.append(time.perf_counter()),
             )
             wall = time.perf_counter() - t0
-        rows.append((f"sweep pool w={args.workers} chunk={cs}", res.n_run, wall, res.n_failed))
+        rows.append(
+            (
+                f"sweep pool w={args.workers} chunk={cs}",
+                res.n_run,
+                wall,
+                res.n_failed,
+                _steady(stamps),
+            )
+        )
 
     if args.dask:
         from distributed import Client, LocalCluster
 
         with tempfile.TemporaryDirectory() as tmp:
+            stamps = []
             t0 = time.perf_counter()
             with (
                 LocalCluster(
@@ -97,9 +116,17 @@ def main(argv: list[str] | None = None) -> int:
                 ) as cluster,
                 Client(cluster) as client,
             ):
-                res = run_sweep(spec, tmp, scheduler=client, reports=False)
+                res = run_sweep(
+                    spec,
+                    tmp,
+                    scheduler=client,
+                    reports=False,
+                    on_record=lambda r: stamps.append(time.perf_counter()),
+                )
             wall = time.perf_counter() - t0
-        rows.append((f"dask LocalCluster w={args.workers}", res.n_run, wall, res.n_failed))
+        rows.append(
+            (f"dask LocalCluster w={args.workers}", res.n_run, wall, res.n_failed, _steady(stamps))
+        )
 
     base_rate = rows[0][1] / rows[0][2]
     fresh_rate = rows[1][1] / rows[1][2]
@@ -108,20 +135,36 @@ def main(argv: list[str] | None = None) -> int:
         f"controllers, t_end = 45 s, Ts = 1 ms; machine: {os.cpu_count()} cores "
         f"(load average {os.getloadavg()[0]:.2f} at the end)"
     )
+    print(
+        "warm-up (first run of each controller in this process, compile/cache load): "
+        f"{warmup:.2f} s"
+    )
     head = (
         f"{'mode':34s} {'runs':>5s} {'wall [s]':>9s} {'runs/s':>8s} {'x serial':>9s} "
-        f"{'x fresh':>8s} {'1000 draws [min]':>17s} {'failed':>6s}"
+        f"{'x fresh':>8s} {'1000 draws [min]':>17s} {'failed':>6s} {'steady runs/s':>14s}"
     )
     print(head)
     print("-" * len(head))
-    for name, n, wall, fail in rows:
+    for name, n, wall, fail, steady in rows:
         rate = n / wall
         t1000 = 1000 * len(spec.controllers) / rate / 60
         print(
             f"{name:34s} {n:5d} {wall:9.2f} {rate:8.3f} {rate / base_rate:9.2f} "
-            f"{rate / fresh_rate:8.2f} {t1000:17.1f} {fail:6d}"
+            f"{rate / fresh_rate:8.2f} {t1000:17.1f} {fail:6d} {steady:14.3f}"
         )
+    print(
+        "runs/s = runs / wall (the sweep rows include pool start-up and each worker's warm-up); "
+        "steady = rate between the 10th and the last finished run; 1000 draws: extrapolated "
+        "from runs/s unless --draws 1000."
+    )
     return 0
+
+
+def _steady(stamps: list[float], skip: int = 10) -> float:
+    """Throughput after start-up: runs finished between the ``skip``-th and the last record."""
+    if len(stamps) <= skip + 1:
+        return math.nan
+    return (len(stamps) - 1 - skip) / (stamps[-1] - stamps[skip])
 
 
 if __name__ == "__main__":

@@ -19,7 +19,7 @@ from telecrane.cli import main
 from telecrane.controllers import make_config
 from telecrane.errors import ConfigError
 from telecrane.metrics import summary
-from telecrane.scenario import paper_scenario
+from telecrane.scenario import DivergenceBounds, paper_scenario
 from telecrane.simulate import simulate
 from telecrane.tuning import (
     METRICS,
@@ -153,6 +153,11 @@ def test_spec_parses_and_shipped_example_loads():
     assert [c.name for c in shipped.problem.objective.cases] == ["nominal", "wind"]
     wind = shipped.problem.objective.cases[1].apply(shipped.problem.base)
     assert wind.wind is not None and wind.wind.t_on == 2.0 and wind.wind.scale == 5.0
+    pid = load_tuning_spec("pid_stabilised_lqr")
+    heavy = pid.problem.objective.cases[2].apply(pid.problem.base)
+    assert heavy.plant.mp == pytest.approx(2.0 * heavy.nominal.mp, rel=1e-12)
+    assert heavy.nominal == pid.problem.base.nominal and heavy.wind is None
+    assert pid.problem.objective.aggregate == "max"
 
 
 @pytest.mark.parametrize(
@@ -249,11 +254,11 @@ def test_objective_equals_hand_computation_from_metrics():
 
 
 def test_diverged_run_is_penalised_by_its_failure_time():
-    # the printed PID (59) is linearly unstable at the target and diverges within the run
-    base = paper_scenario("pid", t_end=20.0, Ts=TS)
+    # a tight swing bound (0.005 rad) makes the SMC run count as diverged at t = 0.31 s
+    base = paper_scenario("smc", t_end=4.0, Ts=TS, bounds=DivergenceBounds(theta_max=0.005))
     prob = TuningProblem(
         base,
-        {"controller.Kp[0]": (0.5, 3.0)},
+        {"controller.lam[0]": (0.5, 3.0)},
         Objective({"IAE_psi": 1.0}, divergence_penalty=100.0),
     )
     rec = prob.evaluate(prob.baseline_values())
@@ -263,7 +268,9 @@ def test_diverged_run_is_penalised_by_its_failure_time():
     assert rec["nominal.status"] == "diverged" and rec["status"] == "diverged"
     expected = 100.0 * (2.0 - res.t_fail / base.t_end)
     assert rec["objective"] == pytest.approx(expected, rel=1e-12)
+    assert 0.0 < res.t_fail < base.t_end
     assert math.isnan(rec["nominal.IAE_psi"])
+    assert "theta" in rec["nominal.message"]
 
 
 # ------------------------------------------------------------------------------ the search
@@ -290,8 +297,9 @@ def test_same_seed_same_history():
 
 
 def test_tuning_improves_the_default_smc_gains():
-    # Measured beforehand: the Table-2 SMC gains (lam = 0.8, 0.4, 0.5) score J = 90.1 on this
-    # 5 s nominal run; a small search raises lam_q and lam_s and cuts J by about half.
+    # Measured beforehand: the Table-2 SMC gains (lam = 0.8, 0.4, 0.5) score J = 109.7 on this
+    # 5 s nominal run; this search (24 evaluations) raises lam_phi and lam_q, lowers lam_psi,
+    # and reaches J = 38.0 (-65 %).
     prob = TuningProblem(
         _smc_base(5.0),
         {
@@ -335,7 +343,7 @@ def _quad_problem():
 
 @pytest.mark.parametrize(
     ("method", "budget", "tol"),
-    [("differential_evolution", 600, 2e-2), ("nelder-mead", 400, 1e-3), ("random", 400, 0.25)],
+    [("differential_evolution", 600, 1e-3), ("nelder-mead", 400, 1e-6), ("random", 400, 0.15)],
 )
 def test_optimiser_finds_known_minimum_of_a_quadratic(method, budget, tol):
     prob = _quad_problem()

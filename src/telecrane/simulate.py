@@ -685,8 +685,9 @@ def run_case(config: dict, seed: int) -> dict:
     Builds the scenario with :meth:`Scenario.from_dict` (strict), sets its sensor-noise seed,
     runs it on the compiled engine (NumPy for the continuous mode) and returns
     :func:`telecrane.metrics.summary` (``Mp_psi``, ``ts_q``, ``ess_s``, ``iae_theta``, ...; NaN
-    for a diverged run) plus ``status``, ``message``, ``t_fail`` (NaN when ok), ``wall_time`` [s]
-    and ``seed``. The sweep helper maps this function over draws.
+    for a diverged run) plus ``status``, ``message``, ``t_fail`` (NaN when ok), ``wall_time``
+    (seconds of the whole ``simulate`` call, set-up and any JIT/cache load included) and
+    ``seed``. The sweep helper maps this function over draws.
     """
     from telecrane.metrics import summary
 

@@ -56,8 +56,9 @@ its logarithm; the optimisers work on that unit box. Methods:
     ``budget`` uniform points of the unit box from ``numpy.random.default_rng(seed)``.
 
 ``budget`` counts the evaluations the optimiser requests (history rows of phase ``"search"``);
-the baseline evaluation comes on top. A point requested twice is served from a cache (column
-``cached``); the search stops hard at ``budget`` rows. Everything is deterministic for a given
+the baseline evaluation comes on top. Search points are rounded to 1e-12 in ``z``; a point
+requested twice is served from a cache (column ``cached``); the search stops hard at ``budget``
+rows. Everything is deterministic for a given
 seed (the simulations are bit-reproducible); only the ``wall_time`` column varies.
 """
 
@@ -95,12 +96,14 @@ __all__ = [
     "Parameter",
     "TuningProblem",
     "TuningResult",
+    "TuningSpec",
     "case_metrics",
     "get_param",
     "itae",
     "load_tuning_spec",
     "parse_tuning_spec",
     "set_param",
+    "shipped_specs",
     "tunable_fields",
     "tune",
 ]
@@ -869,6 +872,21 @@ def _make_mapper(workers: int):
     return mapper, pool
 
 
+def _rng_kw(fn: Callable, seed: int) -> dict[str, Any]:
+    """``rng=`` (scipy >= 1.15) or ``seed=`` (older scipy): the same seeded Generator."""
+    import inspect
+
+    key = "rng" if "rng" in inspect.signature(fn).parameters else "seed"
+    return {key: np.random.default_rng(seed)}
+
+
+def _lhs(d: int, n: int, seed: int) -> np.ndarray:
+    """A seeded Latin hypercube of n points in [0, 1]^d (the initial population)."""
+    from scipy.stats import qmc
+
+    return qmc.LatinHypercube(d=d, **_rng_kw(qmc.LatinHypercube, seed)).random(n)
+
+
 def _check_int(name: str, v: Any, minimum: int) -> int:
     if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < minimum:
         raise ConfigError(f"tune: {name} expected an integer >= {minimum}, got {v!r}.")
@@ -909,7 +927,6 @@ def tune(
     """
     import pandas as pd
     import scipy.optimize
-    import scipy.stats
 
     if not isinstance(problem, TuningProblem):
         raise ConfigError(f"tune: expected a TuningProblem, got {problem!r}.")
@@ -962,9 +979,7 @@ def tune(
                     "budget or lower popsize (>= 5)."
                 )
             maxiter = budget // npop - 1
-            init = scipy.stats.qmc.LatinHypercube(d=n, seed=np.random.default_rng(seed)).random(
-                npop
-            )
+            init = _lhs(n, npop, seed)
             init[0] = z0
 
             def de_map(func, iterable):
@@ -984,7 +999,7 @@ def tune(
                     polish=False,
                     updating="deferred",
                     workers=de_map,
-                    rng=np.random.default_rng(seed),
+                    **_rng_kw(scipy.optimize.differential_evolution, seed),
                 )
             except _BudgetSpent:
                 pass

@@ -112,3 +112,36 @@ def test_bad_input():
         solve_fode(lambda t, y: y * np.inf, 1.0, 0.5, 0.1, 3)
     with pytest.raises(ConfigError, match="callable"):
         solve_fode(3.0, 1.0, 0.5, 0.1, 3)
+
+
+def _pece_reference(f, y0, a, h, n):
+    """Readable NumPy PECE (Diethelm, Ford & Freed 2002, eqs. (3.4)-(3.7)), direct weights."""
+    from math import gamma
+
+    y = np.empty(n + 1)
+    F = np.empty(n + 1)
+    y[0] = y0
+    F[0] = f(0.0, y0)
+    for k in range(n):  # predict y_{k+1}
+        j = np.arange(k + 1)
+        b = (k + 1 - j) ** a - (k - j) ** a
+        yp = y0 + h**a / gamma(a + 1) * np.dot(b, F[: k + 1])
+        m = k + 1
+        w = np.empty(k + 1)
+        w[0] = (m - 1) ** (a + 1) - (m - a - 1) * m**a
+        jj = np.arange(1, k + 1)
+        w[1:] = (m - jj + 1) ** (a + 1) - 2 * (m - jj) ** (a + 1) + (m - jj - 1) ** (a + 1)
+        y[m] = y0 + h**a / gamma(a + 2) * (f(m * h, yp) + np.dot(w, F[: k + 1]))
+        F[m] = f(m * h, y[m])
+    return y
+
+
+@pytest.mark.parametrize("history", ["exact", "fast"])
+def test_matches_readable_numpy_reference(history):
+    def rhs(t, y):
+        return -2.0 * y + np.cos(t)
+
+    ref = _pece_reference(rhs, 0.5, 0.7, 0.02, 200)
+    ours = solve_fode(rhs, 0.5, 0.7, 0.02, 200, history=history).y
+    err = np.max(np.abs(ours - ref))
+    assert err < 1e-13, f"{history}: max |ours - reference| = {err:.3e}"

@@ -193,3 +193,35 @@ def test_pycaputo_trapezoidal_integral_agrees_to_roundoff(mu):
     # pycaputo forms (m+1)^(mu+1) - 2 m^(mu+1) + (m-1)^(mu+1) directly and loses ~2 log10(m)
     # digits; ours avoids the cancellation (tests/fractional/test_weights.py)
     assert err < 1e-12, f"mu={mu}: max rel diff {err:.3e}"
+
+
+@pytest.mark.parametrize("nu", [0.1, 0.2, 0.5])
+def test_rl_derivative_is_left_inverse_of_integral(nu):
+    """D_RL^nu I^nu f = f (the property the controller's outer operator relies on, spec 4),
+    and D_C^nu I^nu f = f - (I^nu f)(0) = f as well, since I^nu f vanishes at 0.
+
+    On the grid the composition converges to f; at t in [0.5, 1] the error falls like
+    h^(1 + nu) (measured 1.12, 1.25, 1.50 for nu = 0.1, 0.2, 0.5): L1 is applied to
+    I^nu f ~ t^nu, which is not smooth at 0, so its order 2 - nu is not reached.
+    """
+    errs = []
+    for h in (1 / 50, 1 / 100, 1 / 200, 1 / 400):
+        t = _grid(h)
+        f = np.cos(3 * t) + 0.5
+        g = evaluate(RiemannLiouvilleDerivative(nu), evaluate(FractionalIntegral(nu), f, h), h)
+        errs.append(np.max(np.abs(g - f)[t >= 0.5]))
+    slope = np.polyfit(np.log([1 / 50, 1 / 100, 1 / 200, 1 / 400]), np.log(errs), 1)[0]
+    assert errs[-1] < 1e-3 and abs(slope - (1 + nu)) < 0.2, (
+        f"nu={nu}: errors {errs}, EOC {slope:.2f}"
+    )
+
+
+def test_linearity_to_roundoff():
+    rng = np.random.default_rng(3)
+    f, g = rng.standard_normal((2, 500))
+    for op in (CaputoDerivative(0.4), RiemannLiouvilleDerivative(0.3), FractionalIntegral(1.3)):
+        for method in (None, GrunwaldLetnikov()):
+            lhs = evaluate(op, 2.0 * f - 3.0 * g, 0.01, method)
+            rhs = 2.0 * evaluate(op, f, 0.01, method) - 3.0 * evaluate(op, g, 0.01, method)
+            err = np.max(np.abs(lhs - rhs)) / np.max(np.abs(lhs))
+            assert err < 1e-13, f"{op} {method}: {err:.2e}"

@@ -9,8 +9,10 @@ corrector iterations, PECE for m = 1) on the grid ``t_n = n h``::
                                          + sum_{j=1}^{n} omega_{n+1-j} F_j )    (trapezoid)
 
 with ``F_j = f(t_j, y_j)``, ``b_m = (m+1)^a - m^a`` and the product-trapezoidal weights
-``omega``, ``e`` of :mod:`.weights`. Order ``1 + a`` for solutions like ``E_a(-t^a)`` (not smooth
-at 0), 2 for smooth ones; at ``a = 1`` it is Heun's method (explicit trapezoid).
+``omega``, ``e`` of :mod:`.weights`. Order ``1 + a`` at fixed ``t`` for solutions like
+``E_a(-t^a)`` (not smooth at 0; slower in the first steps), 2 for smooth ones; at ``a = 1`` the
+corrector is the cumulative trapezoidal rule and the predictor the cumulative rectangle rule
+over the stored values of f (order 2).
 
 Both history sums have a fast twin: the kernels ``x^(a-1)`` of the two rules are replaced by
 the same sum of exponentials (:func:`.soe.soe_power_kernel`, ``beta = 1 - a``), so a step
