@@ -35,6 +35,8 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from telecrane.crane.model import INPUT_NAMES, INPUT_UNITS, STATE_NAMES, STATE_UNITS
+
 if TYPE_CHECKING:
     import pandas as pd
 
@@ -48,35 +50,7 @@ __all__ = [
     "SimulationResult",
 ]
 
-#: Names of the ten states, in the order of the state vector ``x``.
-STATE_NAMES: tuple[str, ...] = (
-    "phi",
-    "psi",
-    "q",
-    "s",
-    "theta",
-    "phi_dot",
-    "psi_dot",
-    "q_dot",
-    "s_dot",
-    "theta_dot",
-)
-#: SI units of the ten states.
-STATE_UNITS: tuple[str, ...] = (
-    "rad",
-    "rad",
-    "m",
-    "m",
-    "rad",
-    "rad/s",
-    "rad/s",
-    "m/s",
-    "m/s",
-    "rad/s",
-)
-#: Names and units of the three inputs ``u = [Mh, Fl, Fe]``.
-INPUT_NAMES: tuple[str, ...] = ("Mh", "Fl", "Fe")
-INPUT_UNITS: tuple[str, ...] = ("N m", "N", "N")
+# The state and input names and units are the plant's (re-exported here for result readers).
 #: Sliding variables e (25) of the actuated channels and the estimator output Lhat (46).
 E_NAMES: tuple[str, ...] = ("e_phi", "e_psi", "e_q")
 E_UNITS: tuple[str, ...] = ("rad/s^alpha", "rad/s^alpha", "m/s^alpha")

@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from telecrane.crane.model import STATE_NAMES
 from telecrane.crane.params import CraneParams, ModelOptions
 from telecrane.errors import ConfigError
 
@@ -51,19 +52,6 @@ DISTURBANCES = ("none", "wind", "wind+faults")
 #: Simulation schemes (spec section 3, "Numerics").
 MODES = ("sampled", "continuous")
 _PHI_D_MODES = ("consistent", "paper")
-
-_STATE_NAMES = (
-    "phi",
-    "psi",
-    "q",
-    "s",
-    "theta",
-    "phi_dot",
-    "psi_dot",
-    "q_dot",
-    "s_dot",
-    "theta_dot",
-)
 
 
 def _real(cls: str, name: str, value: Any) -> float:
@@ -120,7 +108,7 @@ class SensorNoise:
     @property
     def std(self) -> np.ndarray:
         """The ten standard deviations in state order (SI units)."""
-        return np.array([getattr(self, f"std_{n}") for n in _STATE_NAMES])
+        return np.array([getattr(self, f"std_{n}") for n in STATE_NAMES])
 
     @property
     def active(self) -> bool:

@@ -25,9 +25,9 @@ Engines
 ``engine="numpy"``: a plain Python loop over ``controller.step`` and the model's NumPy methods;
 the readable reference. ``engine="compiled"`` (default for the sampled mode): ONE ``@numba.njit``
 loop that calls the controller's compiled step ``cc.step_fn`` (a jitted function passed as an
-argument), the plant kernels ``generalized_force_nb`` / ``rhs_nb`` and the disturbance kernels
-``wind_force_nb`` / ``fault_force_nb`` at every RK4 stage. Both engines do the same arithmetic
-in the same order; a test shows they agree to 1e-9.
+argument) and the disturbed plant's RK4 step :func:`telecrane.plant.rk4_step_nb` (the crane
+kernels with the wind and fault kernels evaluated at every stage). Both engines do the same
+arithmetic in the same order; a test shows they agree to 1e-9.
 
 Numba cannot cache a function one of whose arguments is another jitted function (the
 argument's type names that function object, which is new in every process). So for each
@@ -66,10 +66,19 @@ from typing import Any, NamedTuple
 import numba
 import numpy as np
 
-from telecrane.crane.kernels import generalized_force_nb, rhs_nb
 from telecrane.crane.model import CraneModel
-from telecrane.disturbances import ActuatorFaults, WindPulse, fault_force_nb, wind_force_nb
+from telecrane.disturbances import ActuatorFaults, WindPulse
 from telecrane.errors import ConfigError, ModelError
+from telecrane.plant import (
+    NONFINITE,
+    OK,
+    PSI_HIGH,
+    PSI_LOW,
+    ROPE,
+    THETA,
+    check_bounds_nb,
+    rk4_step_nb,
+)
 from telecrane.results import SimulationResult
 from telecrane.scenario import Scenario
 
@@ -78,13 +87,9 @@ __all__ = ["ENGINES", "build_controller", "run_case", "simulate"]
 #: Engines of :func:`simulate`.
 ENGINES = ("compiled", "numpy")
 
-# divergence codes (shared by both engines)
-_OK = 0
-_NONFINITE_X = 1
-_ROPE = 2
-_THETA = 3
-_PSI_LOW = 4
-_PSI_HIGH = 5
+# divergence codes (shared by both engines; 0-5 are those of telecrane.plant.check_bounds_nb)
+_OK, _NONFINITE_X, _ROPE, _THETA = OK, NONFINITE, ROPE, THETA
+_PSI_LOW, _PSI_HIGH = PSI_LOW, PSI_HIGH
 _NONFINITE_U = 6
 _MODEL_REJECTED = 7
 
@@ -258,50 +263,6 @@ def _run_sampled_numpy(st: _Setup):
 
 
 # ----------------------------------------------------------------------------- compiled engine
-@numba.njit(cache=True)
-def _plant_f_nb(p, pw, pf, t, x, u, wind, fault, Q, out):
-    """dx/dt of the disturbed plant into ``out`` (10,); work arrays wind, fault (3,), Q (5,)."""
-    wind_force_nb(pw, t, wind)
-    fault_force_nb(pf, t, x[:5], x[5:], u, fault)
-    generalized_force_nb(p, x[:5], x[5:], u, wind, fault, Q)
-    rhs_nb(p, x, Q, out)
-
-
-@numba.njit(cache=True)
-def _rk4_nb(p, pw, pf, t, x, u, h, k1, k2, k3, k4, xs, wind, fault, Q):
-    """One RK4 step of the disturbed plant with the held input u; x is updated in place."""
-    hh = 0.5 * h
-    _plant_f_nb(p, pw, pf, t, x, u, wind, fault, Q, k1)
-    for i in range(10):
-        xs[i] = x[i] + hh * k1[i]
-    _plant_f_nb(p, pw, pf, t + hh, xs, u, wind, fault, Q, k2)
-    for i in range(10):
-        xs[i] = x[i] + hh * k2[i]
-    _plant_f_nb(p, pw, pf, t + hh, xs, u, wind, fault, Q, k3)
-    for i in range(10):
-        xs[i] = x[i] + h * k3[i]
-    _plant_f_nb(p, pw, pf, t + h, xs, u, wind, fault, Q, k4)
-    h6 = h / 6.0
-    for i in range(10):
-        x[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-
-
-@numba.njit(cache=True)
-def _check_nb(x, bounds):
-    for i in range(10):
-        if not math.isfinite(x[i]):
-            return 1
-    if not x[3] > bounds[3]:
-        return 2
-    if abs(x[4]) > bounds[0]:
-        return 3
-    if x[1] < bounds[1]:
-        return 4
-    if x[1] > bounds[2]:
-        return 5
-    return 0
-
-
 @numba.njit(inline="always")
 def _sampled_loop_body(
     step_fn, cparams, cstate, p, pw, pf, x0, Ts, substeps, n, noise, use_noise, bounds,
@@ -316,20 +277,13 @@ def _sampled_loop_body(
     y = np.empty(10)
     u = np.zeros(3)
     info = np.zeros(6)
-    k1 = np.empty(10)
-    k2 = np.empty(10)
-    k3 = np.empty(10)
-    k4 = np.empty(10)
-    xs = np.empty(10)
-    wind = np.empty(3)
-    fault = np.empty(3)
-    Q = np.empty(5)
+    work = np.empty((8, 10))  # telecrane.plant.WORK_SHAPE
     h = Ts / substeps
     code = 0
     k_fail = n
     for k in range(n):
         t = k * Ts
-        code = _check_nb(x, bounds)
+        code = check_bounds_nb(x, bounds)
         if code != 0:
             k_fail = k
             break
@@ -354,7 +308,7 @@ def _sampled_loop_body(
         if k == n - 1:
             break
         for j in range(substeps):
-            _rk4_nb(p, pw, pf, t + j * h, x, u, h, k1, k2, k3, k4, xs, wind, fault, Q)
+            rk4_step_nb(p, pw, pf, t + j * h, x, u, h, work)
     for i in range(10):
         x_last[i] = x[i]
     return code, k_fail

@@ -46,3 +46,39 @@ def standin_spec(draws: int = 20, **kw: Any):
 def comparable(df: pd.DataFrame) -> pd.DataFrame:
     """The table without timing columns, for exact comparisons between executions."""
     return df.drop(columns=list(TIMING)).reset_index(drop=True)
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int | float):
+        return repr(float(v)) if isinstance(v, float) else str(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f'"{k}" = {_toml_value(x)}' for k, x in v.items()) + " }"
+    raise TypeError(f"cannot write {v!r} as TOML")
+
+
+def to_toml(doc: dict[str, Any]) -> str:
+    """Write a two-level document (tables of tables, as the sweep specs are) as TOML text.
+
+    Nested tables below the second level become inline tables. (The test extra has no TOML
+    writer; ``tomllib`` reads the result back, which the tests check.)
+    """
+    lines: list[str] = []
+    for name, table in doc.items():
+        as_table = {
+            k: v
+            for k, v in table.items()
+            if isinstance(v, dict) and (name in ("controllers", "params") or k == "config")
+        }
+        lines.append(f"[{name}]")
+        lines += [f'"{k}" = {_toml_value(v)}' for k, v in table.items() if k not in as_table]
+        for k, sub in as_table.items():
+            lines.append(f'[{name}."{k}"]')
+            lines += [f'"{kk}" = {_toml_value(vv)}' for kk, vv in sub.items()]
+        lines.append("")
+    return "\n".join(lines)

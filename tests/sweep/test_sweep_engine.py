@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import copy
 import math
+import os
 
 import numpy as np
 import pandas as pd
@@ -71,18 +72,20 @@ def test_process_pool_and_dask_give_identical_tables(serial_run, tmp_path):
     spec = standin_spec(20)
     pool = run_sweep(spec, tmp_path / "pool", executor="process", workers=2, reports=False)
     pd.testing.assert_frame_equal(comparable(pool.table), comparable(serial_run.table))
-    # A real LocalCluster with 2 workers; processes=False (threads in this process) keeps the
-    # test short: process start-up of dask workers costs seconds on this shared machine.
+    # A real LocalCluster with 2 worker processes (about 2 s to start with the stand-in runner;
+    # the real-simulator version in test_sweep_real.py uses threads to skip the compilation).
     with (
         distributed.LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
         ) as cluster,
         distributed.Client(cluster) as client,
     ):
+        pids = set(client.run(os.getpid).values())
         dask = run_sweep(spec, tmp_path / "dask", scheduler=client, chunk_size=3, reports=False)
         dask_addr = run_sweep(
             spec, tmp_path / "dask_addr", scheduler=cluster.scheduler_address, reports=False
         )
+    assert len(pids) == 2 and os.getpid() not in pids  # two separate worker processes
     pd.testing.assert_frame_equal(comparable(dask.table), comparable(serial_run.table))
     pd.testing.assert_frame_equal(comparable(dask_addr.table), comparable(serial_run.table))
 

@@ -130,3 +130,23 @@ def test_real_divergence_is_recorded_not_dropped(tmp_path):
     assert row["status"] == "diverged", row["message"]
     assert 0 < row["t_fail"] < 6.0 and "diverged at t" in row["message"]
     assert math.isnan(row["iae_psi"])
+
+
+def test_docs_examples_run(capsys):
+    # docs/sweeps.md quotes code that runs: its TOML specification validates against the paper
+    # scenario, and its Python snippet prints the valid paths.
+    import re
+    import tomllib
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[2] / "docs" / "sweeps.md").read_text()
+    blocks = re.findall(r"```(toml|python)\n(.*?)```", text, flags=re.S)
+    toml_blocks = [b for kind, b in blocks if kind == "toml"]
+    py_blocks = [b for kind, b in blocks if kind == "python"]
+    assert toml_blocks and py_blocks
+    spec = parse_spec(tomllib.loads(toml_blocks[0]))
+    assert [c.label for c in spec.controllers] == ["nfoc-0.95", "smc"]
+    tasks = build_tasks(spec)
+    assert len(tasks) == 2 * spec.draws
+    exec(compile(py_blocks[0], "docs/sweeps.md", "exec"), {})
+    assert "plant.mp" in capsys.readouterr().out

@@ -8,13 +8,13 @@ import signal
 import subprocess
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 import pandas as pd
 import pytest
 import sweep_standin
-import tomli_w
-from sweep_helpers import comparable, standin_doc, standin_spec
+from sweep_helpers import comparable, standin_doc, standin_spec, to_toml
 
 from telecrane.errors import ConfigError
 from telecrane.sweep import SpecMismatchError, SweepStore, parse_spec, run_sweep
@@ -63,7 +63,8 @@ def test_sigkill_halfway_then_rerun_completes(tmp_path):
     doc = standin_doc(16)
     doc["base"]["config"]["sleep"] = 0.05
     spec_path = tmp_path / "spec.toml"
-    spec_path.write_text(tomli_w.dumps(doc))
+    spec_path.write_text(to_toml(doc))
+    assert tomllib.loads(spec_path.read_text()) == doc
     out = tmp_path / "sw"
     env = {
         **os.environ,
@@ -148,12 +149,12 @@ def test_cli_errors_and_summary(tmp_path, capsys):
     doc = standin_doc(3)
     doc["params"]["plant.mp"]["dist"] = "beta"
     bad = tmp_path / "bad.toml"
-    bad.write_text(tomli_w.dumps(doc))
+    bad.write_text(to_toml(doc))
     assert main(["sweep", str(bad), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert "unknown distribution 'beta'" in err and "loguniform" in err
     good = tmp_path / "good.toml"
-    good.write_text(tomli_w.dumps(standin_doc(3)))
+    good.write_text(to_toml(standin_doc(3)))
     assert main(["sweep", str(good), "--out", str(tmp_path / "o"), "--serial", "--no-reports"]) == 0
     out = capsys.readouterr().out
     assert "6 runs executed" in out and "controller" in out
@@ -171,7 +172,7 @@ def test_dask_missing_gives_an_install_hint(tmp_path, monkeypatch, capsys):
     with pytest.raises(ImportError, match=r"pip install 'telecrane\[dask\]'"):
         run_sweep(standin_spec(2), tmp_path / "a", scheduler="tcp://127.0.0.1:1")
     good = tmp_path / "good.toml"
-    good.write_text(tomli_w.dumps(standin_doc(2)))
+    good.write_text(to_toml(standin_doc(2)))
     args = ["sweep", str(good), "--out", str(tmp_path / "b"), "--scheduler", "tcp://x:1"]
     assert main(args) == 2
     assert "telecrane[dask]" in capsys.readouterr().err
@@ -186,3 +187,44 @@ def test_unreachable_scheduler_is_a_clear_error(tmp_path):
         pytest.raises(ConfigError, match="cannot connect to a Dask scheduler"),
     ):
         run_sweep(standin_spec(2), tmp_path, scheduler="tcp://127.0.0.1:9", reports=False)
+
+
+def test_ctrl_c_stops_cleanly_and_resumes(tmp_path):
+    # SIGINT to the whole process group (what Ctrl-C in a terminal does): the parent stores what
+    # finished, stops its workers, prints one line (no worker tracebacks) and exits with 130.
+    doc = standin_doc(20)
+    doc["base"]["config"]["sleep"] = 0.05
+    spec_path = tmp_path / "spec.toml"
+    spec_path.write_text(to_toml(doc))
+    out = tmp_path / "sw"
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]),
+    }
+    cmd = [sys.executable, "-m", "telecrane", "sweep", str(spec_path), "--out", str(out)]
+    proc = subprocess.Popen(
+        [*cmd, "--workers", "2", "--quiet"],
+        env=env,
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and proc.poll() is None:
+        if (out / "parts").exists() and len(list((out / "parts").glob("*.json"))) >= 4:
+            break
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGINT)
+    try:
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    err = proc.stderr.read().decode()
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err, err
+    n_before = len(list((out / "parts").glob("*.json")))
+    assert n_before < 40
+    res = run_sweep(parse_spec(doc), out, executor="serial", reports=False)
+    assert (res.n_skipped, res.n_run) == (n_before, 40 - n_before)
+    assert not res.table.duplicated(["draw", "controller"]).any() and len(res.table) == 40

@@ -71,6 +71,21 @@ def test_missing_draws_and_controllers_are_errors():
         parse_spec({**standin_doc(), "extra": {}})
 
 
+def test_options_of_the_other_scenario_mode_are_not_ignored():
+    doc = standin_doc()
+    doc["controllers"]["a"]["alpha"] = 0.9
+    with pytest.raises(ConfigError, match=r"only used with base\.scenario = 'paper'"):
+        parse_spec(doc)
+    doc = standin_doc()
+    doc["base"]["disturbance"] = "wind"
+    with pytest.raises(ConfigError, match=r"only used with base\.scenario = 'paper'"):
+        parse_spec(doc)
+    doc = standin_doc()
+    doc["base"]["scenario"] = "paper"
+    with pytest.raises(ConfigError, match="only used with scenario = 'inline'"):
+        parse_spec(doc)
+
+
 def test_unknown_parameter_name_lists_the_valid_ones():
     doc = standin_doc()
     doc["params"]["plant.mass"] = {"dist": "uniform", "low": 1.0, "high": 2.0}

@@ -61,6 +61,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     import dataclasses
+    from concurrent.futures.process import BrokenProcessPool
 
     from telecrane.errors import ConfigError
     from telecrane.sweep import load_spec, run_sweep
@@ -94,6 +95,14 @@ def run(args: argparse.Namespace) -> int:
             raise
         print(f"telecrane sweep: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenProcessPool as exc:
+        print(
+            f"telecrane sweep: error: a worker process died ({exc}); a run may have crashed the "
+            f"interpreter or exhausted memory. Finished runs are stored in {args.out}: re-run to "
+            "resume, or add --serial to see which run fails.",
+            file=sys.stderr,
+        )
+        return 1
     except KeyboardInterrupt:
         print(
             f"telecrane sweep: interrupted; finished runs are stored in {args.out}. "

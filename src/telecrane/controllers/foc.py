@@ -46,14 +46,12 @@ from telecrane.controllers.nfoc import (
     _n_max,
     _sliding_numpy,
     _streams,
-    outer_step_nb,
-    sliding_nb,
+    fo_core_nb,
 )
 from telecrane.controllers.switching import switching_code
-from telecrane.crane.kernels import reduced_nb, weq_nb
+from telecrane.crane.kernels import weq_nb
 from telecrane.disturbances import fault_force_nb, wind_force_nb
 from telecrane.errors import ConfigError
-from telecrane.fractional import stream_step_nb
 
 
 @dataclass(frozen=True)
@@ -334,29 +332,7 @@ def foc_step_nb(params, state, k, t, x, u_out, info_out) -> None:
     A = state.A
     q = x[:5]
     dq = x[5:]
-    reduced_nb(params.p, q, dq, Meq, Lnom, Jua)
-    for i in range(5):
-        f[i] = q[i] - params.qd[i]
-    alpha_one = params.flags[0] == 1
-    if alpha_one:
-        for i in range(5):
-            da[i] = dq[i]
-    else:
-        stream_step_nb(params.da_p, state.da_s, f, da)
-    sliding_nb(params, f, da, e, v)
-    if alpha_one:
-        for i in range(3):
-            w3[i] = v[i]
-    else:
-        outer_step_nb(
-            params.outer_p,
-            params.flags[4] == 1,
-            params.inv_ts,
-            state.outer_s,
-            state.outer_prev,
-            v,
-            w3,
-        )
+    fo_core_nb(params, state, q, dq, f, da, e, v, w3, Meq, Lnom, Jua)
     wind_force_nb(params.pw, t, wind)
     weq_nb(params.p, q, wind, Weq)
     for i in range(3):

@@ -571,25 +571,14 @@ def sliding_nb(params, f, da, e_out, v_out) -> None:
 
 
 @numba.njit(cache=True)
-def nfoc_step_nb(params, state, k, t, x, u_out, info_out) -> None:
-    """Compiled NFOC step (the twin of :meth:`NFOC.step`); mutates ``state`` in place."""
-    if k != state.k[0]:
-        raise ValueError("nfoc_step_nb: sample index k does not follow the state's")
-    w = state.work
-    f = w[_F : _F + 5]
-    da = w[_DA : _DA + 5]
-    e = w[_E : _E + 3]
-    v = w[_V : _V + 3]
-    w3 = w[_W3 : _W3 + 3]
-    g = w[_G : _G + 5]
-    y = w[_Y : _Y + 3]
-    y15 = w[_Y15 : _Y15 + 15]
-    i15 = w[_I15 : _I15 + 15]
-    Lnom = w[_LN : _LN + 3]
-    Jua = w[_JU : _JU + 3]
-    Meq = state.Meq
-    q = x[:5]
-    dq = x[5:]
+def fo_core_nb(params, state, q, dq, f, da, e, v, w3, Meq, Lnom, Jua) -> None:
+    """The part of the laws (24) and (43) that NFOC and the FOC oracle share, in place.
+
+    Nominal reduced dynamics (Meq, L_nom, Jua) at (q, dq); errors f = q - qd; D^alpha f
+    (measured rates at alpha = 1, streaming Caputo otherwise); the sliding variable e (25) and
+    the bracket v; w = D^{2(1-alpha)} v (identity at alpha = 1, Riemann-Liouville otherwise,
+    spec item 17). ``params``/``state`` are either law's compiled NamedTuples.
+    """
     reduced_nb(params.p, q, dq, Meq, Lnom, Jua)
     for i in range(5):
         f[i] = q[i] - params.qd[i]
@@ -613,6 +602,29 @@ def nfoc_step_nb(params, state, k, t, x, u_out, info_out) -> None:
             v,
             w3,
         )
+
+
+@numba.njit(cache=True)
+def nfoc_step_nb(params, state, k, t, x, u_out, info_out) -> None:
+    """Compiled NFOC step (the twin of :meth:`NFOC.step`); mutates ``state`` in place."""
+    if k != state.k[0]:
+        raise ValueError("nfoc_step_nb: sample index k does not follow the state's")
+    w = state.work
+    f = w[_F : _F + 5]
+    da = w[_DA : _DA + 5]
+    e = w[_E : _E + 3]
+    v = w[_V : _V + 3]
+    w3 = w[_W3 : _W3 + 3]
+    g = w[_G : _G + 5]
+    y = w[_Y : _Y + 3]
+    y15 = w[_Y15 : _Y15 + 15]
+    i15 = w[_I15 : _I15 + 15]
+    Lnom = w[_LN : _LN + 3]
+    Jua = w[_JU : _JU + 3]
+    Meq = state.Meq
+    q = x[:5]
+    dq = x[5:]
+    fo_core_nb(params, state, q, dq, f, da, e, v, w3, Meq, Lnom, Jua)
     use_est = params.flags[2] == 1
     W = state.W
     Lh0 = 0.0

@@ -23,11 +23,13 @@ import numba
 import numpy as np
 
 from telecrane.crane import kernels as _k
-from telecrane.crane.model import CraneModel
+from telecrane.crane.model import STATE_NAMES, CraneModel
 from telecrane.crane.params import CraneParams, ModelOptions
 from telecrane.crane.scenario import initial_state, target
-from telecrane.disturbances import ActuatorFaults, WindPulse, fault_force_nb, wind_force_nb
+from telecrane.disturbances import ActuatorFaults, WindPulse
 from telecrane.errors import ConfigError
+from telecrane.plant import NONFINITE, OK, PSI_LOW, ROPE, check_bounds_nb, rk4_step_nb, work_array
+from telecrane.plant import THETA as THETA_CODE
 
 try:
     import gymnasium as gym
@@ -101,80 +103,19 @@ RANDOMIZABLE = tuple(
 )
 """CraneParams fields that ``randomize`` accepts (those of ``ParameterUncertainty``)."""
 
-_STATE_NAMES = (
-    "phi",
-    "psi",
-    "q",
-    "s",
-    "theta",
-    "phi_dot",
-    "psi_dot",
-    "q_dot",
-    "s_dot",
-    "theta_dot",
-)
-_OK, _NONFINITE, _ROPE, _THETA, _PSI_LOW, _PSI_HIGH = 0, 1, 2, 3, 4, 5
-
 
 # --------------------------------------------------------------------------- compiled path
-@numba.njit(cache=True)
-def _plant_f_nb(p, pw, pf, t, x, u, wind, fault, Q, out):
-    """dx/dt (10,) of the disturbed plant under the held input u, into ``out``."""
-    wind_force_nb(pw, t, wind)
-    fault_force_nb(pf, t, x[:5], x[5:], u, fault)
-    _k.generalized_force_nb(p, x[:5], x[5:], u, wind, fault, Q)
-    _k.rhs_nb(p, x, Q, out)
-
-
-@numba.njit(cache=True)
-def _check_nb(x, bounds):
-    """0 if x is inside the bounds [s_min, theta_max, psi_min, psi_max], else a reason code."""
-    for i in range(10):
-        if not math.isfinite(x[i]):
-            return 1
-    if not x[3] > bounds[0]:
-        return 2
-    if abs(x[4]) > bounds[1]:
-        return 3
-    if x[1] < bounds[2]:
-        return 4
-    if x[1] > bounds[3]:
-        return 5
-    return 0
-
-
 @numba.njit(cache=True)
 def _advance_nb(p, pw, pf, t0, x, u, h, substeps, bounds, work):
     """Integrate x in place over ``substeps`` RK4 steps of size h with the input u held.
 
-    ``work`` is a (9, 10) scratch array. Returns (code, substeps done): the integration stops
-    after the first substep whose end state violates the bounds (code != 0).
+    ``work`` is the (8, 10) scratch array of :func:`telecrane.plant.rk4_step_nb`. Returns
+    (code, substeps done): the integration stops after the first substep whose end state
+    violates the bounds (code != 0, a :mod:`telecrane.plant` reason code).
     """
-    k1 = work[0]
-    k2 = work[1]
-    k3 = work[2]
-    k4 = work[3]
-    xs = work[4]
-    wind = work[5, :3]
-    fault = work[6, :3]
-    Q = work[7, :5]
-    hh = 0.5 * h
-    h6 = h / 6.0
     for j in range(substeps):
-        t = t0 + j * h
-        _plant_f_nb(p, pw, pf, t, x, u, wind, fault, Q, k1)
-        for i in range(10):
-            xs[i] = x[i] + hh * k1[i]
-        _plant_f_nb(p, pw, pf, t + hh, xs, u, wind, fault, Q, k2)
-        for i in range(10):
-            xs[i] = x[i] + hh * k2[i]
-        _plant_f_nb(p, pw, pf, t + hh, xs, u, wind, fault, Q, k3)
-        for i in range(10):
-            xs[i] = x[i] + h * k3[i]
-        _plant_f_nb(p, pw, pf, t + h, xs, u, wind, fault, Q, k4)
-        for i in range(10):
-            x[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        code = _check_nb(x, bounds)
+        rk4_step_nb(p, pw, pf, t0 + j * h, x, u, h, work)
+        code = check_bounds_nb(x, bounds)
         if code != 0:
             return code, j + 1
     return 0, substeps
@@ -413,7 +354,7 @@ class TelescopicCraneEnv(gym.Env):
         self._p_nom = self.nominal.packed
         self._wind = WindPulse() if disturbance in ("wind", "wind+faults") else WindPulse.none()
         self._faults_base = ActuatorFaults() if disturbance == "wind+faults" else None
-        self._bounds = np.array([S_MIN, THETA_MAX, PSI_MIN, PSI_MAX])
+        self._bounds = np.array([THETA_MAX, PSI_MIN, PSI_MAX, S_MIN])  # plant.check_bounds_nb
 
         self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
         big = np.finfo(np.float32).max  # unbounded entries (the CartPole convention)
@@ -428,7 +369,7 @@ class TelescopicCraneEnv(gym.Env):
         self._x: np.ndarray | None = None
         self._k = 0
         self._done = False
-        self._work = np.zeros((9, 10))
+        self._work = work_array()
         self._red = (np.zeros((3, 3)), np.zeros(3), np.zeros(3))
         self._fig: Any = None
 
@@ -523,8 +464,8 @@ class TelescopicCraneEnv(gym.Env):
         self.ref = target(plant_params, "consistent", spring_ref=self.model_options.spring_ref)
         if "x0" in options:
             x0 = self.plant._check_x(options["x0"]).copy()
-            code = int(_check_nb(x0, self._bounds))
-            if code != _OK:
+            code = int(check_bounds_nb(x0, self._bounds))
+            if code != OK:
                 raise ConfigError(
                     f"TelescopicCraneEnv.reset: options['x0'] is outside the episode bounds: "
                     f"{self._reason(code, x0)}."
@@ -564,12 +505,12 @@ class TelescopicCraneEnv(gym.Env):
             )
         except ZeroDivisionError:  # s reached 0 inside one substep
             x[:] = np.nan
-            code, done = _NONFINITE, self.substeps
+            code, done = NONFINITE, self.substeps
         code = int(code)
         self._x = x
         self._k += 1
         t = self._k * self.control_period if done == self.substeps else t0 + done * h
-        terminated = code != _OK
+        terminated = code != OK
         truncated = not terminated and self._k >= self.n_steps
         self._done = terminated or truncated
         e = (x[:5] - self.ref) / ERROR_SCALE
@@ -590,14 +531,14 @@ class TelescopicCraneEnv(gym.Env):
 
     @staticmethod
     def _reason(code: int, x: np.ndarray) -> str:
-        if code == _NONFINITE:
-            bad = [_STATE_NAMES[i] for i in range(10) if not math.isfinite(x[i])]
+        if code == NONFINITE:
+            bad = [STATE_NAMES[i] for i in range(10) if not math.isfinite(x[i])]
             return f"non-finite state ({', '.join(bad) or 'division by zero'})"
-        if code == _ROPE:
+        if code == ROPE:
             return f"rope length s = {x[3]:.6g} m <= {S_MIN:g} m"
-        if code == _THETA:
+        if code == THETA_CODE:
             return f"swing |theta| = {abs(math.degrees(x[4])):.4g} deg > 60 deg"
-        if code == _PSI_LOW:
+        if code == PSI_LOW:
             return f"luff psi = {math.degrees(x[1]):.4g} deg < 0 deg"
         return f"luff psi = {math.degrees(x[1]):.4g} deg > 85 deg"
 

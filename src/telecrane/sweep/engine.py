@@ -20,6 +20,7 @@ function reports divergence keeps that status. Nothing is dropped.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import dataclasses
 import importlib
@@ -264,7 +265,14 @@ def _chunks(tasks: Sequence[Task], size: int) -> list[list[dict[str, Any]]]:
 
 
 def _warm(runner: str) -> None:
-    """Process-pool initializer: import the runner once per worker."""
+    """Process-pool initializer: import the runner once per worker; leave Ctrl-C to the parent.
+
+    Workers ignore SIGINT so an interrupted sweep stops in one place (the parent, which stores
+    what has finished and terminates the workers) instead of printing one traceback per worker.
+    """
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     _runner(runner)
 
 
@@ -330,16 +338,43 @@ def _iter_process(
         # Keep a bounded number of chunks in flight so an interruption cancels cleanly.
         pending: set[Any] = set()
         it: Iterator[list[dict[str, Any]]] = iter(chunks)
-        for ch in _take(it, 2 * n):
-            pending.add(pool.submit(execute_chunk, runner, ch))
+        # The first submissions start the worker processes. They start with SIGINT ignored
+        # (inherited through exec), so a Ctrl-C while a worker is still importing cannot
+        # print a traceback there; the parent restores its handler right after.
+        with _sigint_ignored():
+            for ch in _take(it, 2 * n):
+                pending.add(pool.submit(execute_chunk, runner, ch))
         while pending:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
                 yield from fut.result()
                 for ch in _take(it, 1):
                     pending.add(pool.submit(execute_chunk, runner, ch))
+    except BaseException:
+        # Interrupted (Ctrl-C, or the consumer stopped): cancel what is queued and stop the
+        # workers now; their unfinished runs are simply not stored and are redone on resume.
+        procs = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for p in procs:
+            p.terminate()
+        raise
+    else:
+        pool.shutdown(wait=True)
+
+
+@contextlib.contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield  # only the main thread may change signal handlers; nothing to protect then
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
     finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        signal.signal(signal.SIGINT, previous)
 
 
 def _take(it: Iterator[Any], k: int) -> Iterable[Any]:

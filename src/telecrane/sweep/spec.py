@@ -595,6 +595,11 @@ def parse_spec(data: Mapping[str, Any]) -> SweepSpec:
         raise ConfigError(
             f"base.disturbance: expected one of {list(_DISTURBANCES)}, got {disturbance!r}."
         )
+    if scenario == "inline" and "disturbance" in base:
+        raise ConfigError(
+            "base.disturbance: only used with base.scenario = 'paper'; an inline base holds its "
+            "disturbances in [base.config]. Remove it."
+        )
     base_config = base.get("config")
     if scenario == "inline":
         if not isinstance(base_config, Mapping):
@@ -624,6 +629,11 @@ def parse_spec(data: Mapping[str, Any]) -> SweepSpec:
         ctrl = tab.get("controller")
         if scenario == "paper" and not isinstance(ctrl, str):
             raise _err(f"{where}.controller", "a controller name", ctrl, 'e.g. "nfoc" or "smc".')
+        if scenario == "inline" and ("controller" in tab or "alpha" in tab):
+            raise ConfigError(
+                f"{where}: 'controller' and 'alpha' are only used with base.scenario = 'paper'; "
+                "with an inline base set the controller's fields through set = { ... }."
+            )
         alpha = tab.get("alpha")
         if alpha is not None:
             alpha = _number(alpha, f"{where}.alpha")
