@@ -97,7 +97,10 @@ def test_first_observation_is_the_documented_error():
 def test_same_seed_same_trajectory_bit_identical():
     kw = {
         "disturbance": "wind+faults",
-        "randomize": {"mp": (-0.5, 1.0), "bp": 0.2},
+        # +-10 % payload: with the +100 % of the paper's sensitivity case, random actions on the
+        # nominal hold let the extension run past its -9 m bound (the boom tip at the pivot)
+        # within 5 s, and the episode would end before the wind and the faults.
+        "randomize": {"mp": (-0.1, 0.1), "bp": 0.2},
         "control_period": 0.05,
         "substeps": 50,
         "t_end": 40.0,

@@ -18,8 +18,9 @@ import numpy as np
 from telecrane.crane.kernels import generalized_force_nb, rhs_nb
 from telecrane.disturbances import fault_force_nb, wind_force_nb
 
-#: Reason codes of :func:`check_bounds_nb` (0: inside the bounds).
-OK, NONFINITE, ROPE, THETA, PSI_LOW, PSI_HIGH = 0, 1, 2, 3, 4, 5
+#: Reason codes of :func:`check_bounds_nb` (0: inside the bounds). 6 and 7 are left to the
+#: simulator's own reasons (non-finite input, model rejection).
+OK, NONFINITE, ROPE, THETA, PSI_LOW, PSI_HIGH, EXTENSION = 0, 1, 2, 3, 4, 5, 8
 
 #: Rows of the (8, 10) work array of :func:`rk4_step_nb`.
 WORK_SHAPE = (8, 10)
@@ -76,11 +77,12 @@ def rk4_step_nb(p, pw, pf, t, x, u, h, work):
 
 @numba.njit(cache=True)
 def check_bounds_nb(x, bounds):
-    """Reason code of a state against ``bounds = [theta_max, psi_min, psi_max, s_min]``.
+    """Reason code of a state against ``bounds = [theta_max, psi_min, psi_max, s_min, q_min,
+    q_max]``.
 
     0 (OK) inside; 1 a non-finite entry; 2 rope length s <= s_min; 3 |theta| > theta_max;
-    4 psi < psi_min; 5 psi > psi_max. The layout is that of
-    :attr:`telecrane.scenario.DivergenceBounds.packed`.
+    4 psi < psi_min; 5 psi > psi_max; 8 extension q outside [q_min, q_max]. The layout is that
+    of :attr:`telecrane.scenario.DivergenceBounds.packed`.
     """
     for i in range(10):
         if not math.isfinite(x[i]):
@@ -93,4 +95,6 @@ def check_bounds_nb(x, bounds):
         return PSI_LOW
     if x[1] > bounds[2]:
         return PSI_HIGH
+    if x[2] < bounds[4] or x[2] > bounds[5]:
+        return EXTENSION
     return OK

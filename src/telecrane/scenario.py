@@ -121,8 +121,8 @@ class DivergenceBounds:
     """When a run counts as diverged (it then stops, keeping every sample up to then).
 
     Checked on the true plant state at every control sample, and on the inputs: a non-finite
-    state or input, a rope length ``s <= s_min``, a swing ``|theta| > theta_max`` or a luff
-    angle outside ``[psi_min, psi_max]``.
+    state or input, a rope length ``s <= s_min``, a swing ``|theta| > theta_max``, a luff
+    angle outside ``[psi_min, psi_max]`` or a boom extension outside ``[q_min, q_max]``.
     """
 
     theta_max: float = 0.5 * math.pi
@@ -133,6 +133,12 @@ class DivergenceBounds:
     """upper luff bound [rad] (boom vertical)."""
     s_min: float = 0.0
     """minimum rope length [m]; the model needs s > 0."""
+    q_min: float = -9.0
+    """lower extension bound [m]: at q = -(lt + lb)/2 = -9 m (Table 1) the boom tip reaches the
+    pivot (L = 0) and the kinematics of the model lose their meaning."""
+    q_max: float = 50.0
+    """upper extension bound [m]: beyond any telescopic boom of this class (the LTF 1060's is
+    48 m long at full extension); a larger q is a runaway, not a crane."""
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -150,11 +156,17 @@ class DivergenceBounds:
             )
         if self.s_min < 0:
             raise ConfigError(f"DivergenceBounds.s_min: expected >= 0 m, got {self.s_min!r}.")
+        if not self.q_min < self.q_max:
+            raise ConfigError(
+                f"DivergenceBounds: expected q_min < q_max, got {self.q_min!r} >= {self.q_max!r}."
+            )
 
     @property
     def packed(self) -> np.ndarray:
-        """[theta_max, psi_min, psi_max, s_min] for the compiled loop."""
-        return np.array([self.theta_max, self.psi_min, self.psi_max, self.s_min])
+        """[theta_max, psi_min, psi_max, s_min, q_min, q_max] for the compiled loop."""
+        return np.array(
+            [self.theta_max, self.psi_min, self.psi_max, self.s_min, self.q_min, self.q_max]
+        )
 
 
 def _default_controller():

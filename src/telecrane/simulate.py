@@ -41,7 +41,8 @@ Divergence
 ----------
 A run stops with ``status="diverged"`` at the first sample whose true state is non-finite, has
 a rope length ``s <= bounds.s_min``, a swing ``|theta| > bounds.theta_max``, a luff angle
-outside ``[bounds.psi_min, bounds.psi_max]``, or whose input ``u`` is non-finite; the result
+outside ``[bounds.psi_min, bounds.psi_max]``, an extension outside ``[bounds.q_min,
+bounds.q_max]``, or whose input ``u`` is non-finite; the result
 keeps every sample before it and its message names the time, the state and its value.
 
 Determinism: the same scenario gives bit-identical results (the only random input, sensor
@@ -70,6 +71,7 @@ from telecrane.crane.model import CraneModel
 from telecrane.disturbances import ActuatorFaults, WindPulse
 from telecrane.errors import ConfigError, ModelError
 from telecrane.plant import (
+    EXTENSION,
     NONFINITE,
     OK,
     PSI_HIGH,
@@ -89,7 +91,7 @@ ENGINES = ("compiled", "numpy")
 
 # divergence codes (shared by both engines; 0-5 are those of telecrane.plant.check_bounds_nb)
 _OK, _NONFINITE_X, _ROPE, _THETA = OK, NONFINITE, ROPE, THETA
-_PSI_LOW, _PSI_HIGH = PSI_LOW, PSI_HIGH
+_PSI_LOW, _PSI_HIGH, _EXTENSION = PSI_LOW, PSI_HIGH, EXTENSION
 _NONFINITE_U = 6
 _MODEL_REJECTED = 7
 
@@ -169,6 +171,11 @@ def _message(code: int, t: float, x: np.ndarray, u: np.ndarray | None, bounds, e
             f"diverged at t = {t:.6g} s: luff psi = {x[1]:.6g} rad ({math.degrees(x[1]):.4g} "
             f"deg) outside [{bounds.psi_min:.6g}, {bounds.psi_max:.6g}] rad"
         )
+    if code == _EXTENSION:
+        return (
+            f"diverged at t = {t:.6g} s: boom extension q = {x[2]:.6g} m outside "
+            f"[{bounds.q_min:.6g}, {bounds.q_max:.6g}] m"
+        )
     if code == _NONFINITE_U:
         return f"diverged at t = {t:.6g} s: the controller returned a non-finite input u = {u}"
     if code == _MODEL_REJECTED:
@@ -187,6 +194,8 @@ def _check_np(x: np.ndarray, b) -> int:
         return _PSI_LOW
     if x[1] > b.psi_max:
         return _PSI_HIGH
+    if x[2] < b.q_min or x[2] > b.q_max:
+        return _EXTENSION
     return _OK
 
 

@@ -113,6 +113,19 @@ def test_divergence_bounds_and_engines_report_the_same():
     assert r.status == "diverged" and "rope length" in r.message
 
 
+def test_extension_runaway_is_a_divergence_in_both_engines():
+    """The extension rises from 0.70 m to 1.5 m; a q_max of 1.0 m must stop both engines."""
+    scn = paper_scenario("smc", t_end=6.0, bounds=DivergenceBounds(q_max=1.0))
+    a = simulate(scn, engine="numpy")
+    b = simulate(scn, engine="compiled")
+    assert a.status == b.status == "diverged"
+    assert a.t_fail == b.t_fail and a.message == b.message
+    assert "boom extension q" in a.message and "outside [-9, 1] m" in a.message
+    assert np.all(a.x[:, 2] <= 1.0) and a.x[-1, 2] > 0.9
+    with pytest.raises(ConfigError, match="q_min < q_max"):
+        DivergenceBounds(q_min=2.0, q_max=1.0)
+
+
 def test_run_case_flat_metrics():
     cfg = paper_scenario("smc", t_end=5.0).to_dict()
     out = run_case(cfg, seed=3)

@@ -28,7 +28,16 @@ from telecrane.crane.params import CraneParams, ModelOptions
 from telecrane.crane.scenario import initial_state, target
 from telecrane.disturbances import ActuatorFaults, WindPulse
 from telecrane.errors import ConfigError
-from telecrane.plant import NONFINITE, OK, PSI_LOW, ROPE, check_bounds_nb, rk4_step_nb, work_array
+from telecrane.plant import (
+    EXTENSION,
+    NONFINITE,
+    OK,
+    PSI_LOW,
+    ROPE,
+    check_bounds_nb,
+    rk4_step_nb,
+    work_array,
+)
 from telecrane.plant import THETA as THETA_CODE
 
 try:
@@ -89,6 +98,9 @@ PSI_MIN = 0.0
 """Luff angle psi [rad] below which an episode terminates."""
 PSI_MAX = math.radians(85.0)
 """Luff angle psi [rad] above which an episode terminates."""
+Q_MIN, Q_MAX = -9.0, 50.0
+"""Extension bounds [m]: the boom tip at the pivot (L = 0) and a runaway (as the simulator's
+``DivergenceBounds``)."""
 
 OBS_NAMES = (
     "e_phi", "e_psi", "e_q", "e_s", "e_theta",
@@ -354,7 +366,7 @@ class TelescopicCraneEnv(gym.Env):
         self._p_nom = self.nominal.packed
         self._wind = WindPulse() if disturbance in ("wind", "wind+faults") else WindPulse.none()
         self._faults_base = ActuatorFaults() if disturbance == "wind+faults" else None
-        self._bounds = np.array([THETA_MAX, PSI_MIN, PSI_MAX, S_MIN])  # plant.check_bounds_nb
+        self._bounds = np.array([THETA_MAX, PSI_MIN, PSI_MAX, S_MIN, Q_MIN, Q_MAX])  # plant layout
 
         self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
         big = np.finfo(np.float32).max  # unbounded entries (the CartPole convention)
@@ -540,6 +552,8 @@ class TelescopicCraneEnv(gym.Env):
             return f"swing |theta| = {abs(math.degrees(x[4])):.4g} deg > 60 deg"
         if code == PSI_LOW:
             return f"luff psi = {math.degrees(x[1]):.4g} deg < 0 deg"
+        if code == EXTENSION:
+            return f"boom extension q = {x[2]:.6g} m outside [{Q_MIN:g}, {Q_MAX:g}] m"
         return f"luff psi = {math.degrees(x[1]):.4g} deg > 85 deg"
 
     # ------------------------------------------------------------------ rendering
