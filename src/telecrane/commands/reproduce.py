@@ -48,7 +48,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="DIR",
         help="also write DIR/luff_orders.png (the Fig. 3 equivalent, for the README)",
     )
-    p.add_argument("--no-progress", action="store_true", help="no progress bars or summary table")
+    p.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="no progress bars or summary table (one closing line only)",
+    )
     p.set_defaults(func=run)
 
 
@@ -66,4 +70,11 @@ def run(args: argparse.Namespace) -> int:
         docs_figures=args.docs_figures,
         Ts=args.ts,
     )
+    if args.no_progress:
+        statuses = [o.status for o in summary.outcomes.values()]
+        print(
+            f"telecrane reproduce: {len(statuses)} runs ({statuses.count('ok')} ok, "
+            f"{statuses.count('diverged')} diverged, {summary.n_failed} errors) in "
+            f"{summary.wall_time:.1f} s; report: {summary.out / 'report.md'}"
+        )
     return 0 if summary.n_failed == 0 else 1
