@@ -134,3 +134,16 @@ def test_parameter_uncertainty_cases_of_section_4_3():
     assert hash(PAPER_UNCERTAINTY_CASES[0]) == hash(
         ParameterUncertainty({"be": -0.1, "bl": 0.1, "bp": -0.2, "mp": 1.0})
     )
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        ({"scale": math.inf}, "scale: expected a finite number"),
+        ({"t_off": math.inf}, "t_off: expected a finite number"),
+        ({"qw": 1e308, "A": (1e308, 1.0, 1.0)}, "overflow"),
+    ],
+)
+def test_wind_with_infinite_or_overflowing_forces_is_refused(kw, match):
+    with pytest.raises(ConfigError, match=match):
+        WindPulse(**kw)

@@ -85,6 +85,19 @@ class WindPulse:
                 raise ConfigError(f"{cls}.{name}: expected a real number, got {v!r}.")
         if not self.qw >= 0.0 or math.isinf(self.qw):
             raise ConfigError(f"{cls}.qw: expected a finite intensity >= 0 N/m^2, got {self.qw}.")
+        for name in ("t_on", "t_off", "scale"):
+            if math.isinf(getattr(self, name)):
+                raise ConfigError(
+                    f"{cls}.{name}: expected a finite number, got {getattr(self, name)}; give a "
+                    "window in seconds (a run ends at t_end anyway) and a finite scale."
+                )
+        with np.errstate(over="ignore"):
+            finite = bool(np.all(np.isfinite(self.amplitudes)))
+        if not finite:
+            raise ConfigError(
+                f"{cls}: the forces scale * qw * A * k * c * n * chi overflow to "
+                "inf N; expected finite forces, reduce qw, A or scale."
+            )
         if not self.t_off >= self.t_on:
             raise ConfigError(
                 f"{cls}: expected t_on <= t_off, got t_on={self.t_on}, t_off={self.t_off}; "

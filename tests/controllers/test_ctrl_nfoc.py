@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -170,8 +172,14 @@ def test_caputo_outer_starts_at_holding_input_rl_does_not(model, ref, x0):
     d1 = first_u(alpha=1.0)[0] - hold[0]
     r95 = (first_u(alpha=0.95)[0] - hold[0]) / d1
     r90 = (first_u(alpha=0.9)[0] - hold[0]) / d1
-    print(f"first drum-torque step ratios to alpha=1: 0.95 -> {r95:.3f}, 0.9 -> {r90:.3f}")
-    assert 1.5 < r95 < 3.0 and 3.0 < r90 < 6.0, (r95, r90)
+    print(f"first drum-torque step ratios to alpha=1: 0.95 -> {r95:.5f}, 0.9 -> {r90:.5f}")
+    # At k = 0 the Caputo D^alpha of the errors is 0 (and the rates are 0 at alpha = 1), so the
+    # bracket v_0 is the same at every alpha; the RL first value is v_0 h^-nu / Gamma(2 - nu)
+    # (telecrane.fractional), nu = 2 (1 - alpha): the ratio is that factor exactly.
+    for alpha, r in ((0.95, r95), (0.9, r90)):
+        nu = 2.0 * (1.0 - alpha)
+        expected = 1e-3**-nu / math.gamma(2.0 - nu)
+        assert r == pytest.approx(expected, rel=1e-9), (alpha, r, expected)
 
 
 def test_use_model_false_removes_exactly_the_nominal_term(model, ref, x0, h):

@@ -52,10 +52,35 @@ def test_stabilised_pid_is_linearly_stable(model, ref, x0):
     assert err < 1e-4, f"design vs full-plant eigenvalues differ by {err:.2e} (relative)"
 
 
-def test_stabilised_pid_has_no_integral_of_eu(model, ref):
+def test_stabilised_pid_integrates_ea_but_not_eu(model, ref):
+    """Held at the target with a constant swing offset, the input stays constant (no integral
+    of eu winds up); with a constant luff offset it drifts (the integral of ea acts)."""
     K = StabilisedPID().gains(model, ref)
-    assert K.shape == (3, 13)
-    # the state is [ea, eu, dqa, dqu, int ea]: 3 integral columns, all on ea
+    assert K.shape == (3, 13)  # [ea, eu, dqa, dqu, int ea]
+
+    def inputs(dx):
+        ctrl = StabilisedPID()
+        x = np.concatenate([ref, np.zeros(5)]) + dx
+        st = ctrl.init(model, ref, x, 1e-3, 200)
+        us = []
+        for k in range(200):
+            st, u, _ = ctrl.step(st, k, k * 1e-3, x)
+            us.append(u)
+        return np.array(us)
+
+    swing = np.zeros(10)
+    swing[4] = 0.01
+    u_sw = inputs(swing)
+    drift_sw = np.max(np.abs(u_sw - u_sw[0]) / np.maximum(np.abs(u_sw[0]), 1.0))
+    luff = np.zeros(10)
+    luff[1] = 0.01
+    u_lf = inputs(luff)
+    drift_lf = np.max(np.abs(u_lf[-1] - u_lf[0]) / np.maximum(np.abs(u_lf[0]), 1.0))
+    print(
+        f"relative input drift over 0.2 s: swing offset {drift_sw:.2e}, luff offset {drift_lf:.2e}"
+    )
+    assert drift_sw < 1e-12, drift_sw
+    assert drift_lf > 1e3 * max(drift_sw, 1e-15), (drift_lf, drift_sw)
 
 
 @pytest.mark.parametrize("name", ["pid", "pid-stabilised"])

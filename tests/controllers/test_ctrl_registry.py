@@ -151,3 +151,15 @@ def test_very_short_runs(model, ref, x0, n_steps):
             st, u, _ = c.step(st, k, k * 1e-3, x0)
             cc.step_fn(cc.params, cc.state, k, k * 1e-3, x0, u2, i2)
             assert np.all(np.isfinite(u)) and np.allclose(u, u2, rtol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["nfoc", "smc", "pid"])
+def test_non_finite_state_is_refused_by_step(name, model, ref, x0):
+    from telecrane.errors import ModelError
+
+    ctrl = make_controller(name)
+    st = ctrl.init(model, ref, x0, 1e-3, 10)
+    x = np.array(x0, dtype=float)
+    x[6] = np.nan
+    with pytest.raises(ModelError, match="non-finite entries at indices \\[6\\]"):
+        ctrl.step(st, 0, 0.0, x)

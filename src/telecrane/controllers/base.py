@@ -32,7 +32,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from telecrane.errors import ConfigError
+from telecrane.errors import ConfigError, ModelError
 
 #: Layout of the ``info`` vector every controller writes beside ``u``: the sliding variable
 #: ``e`` of the actuated channels (eq. (25); the SMC's ``s`` of eq. (61); for the PIDs the
@@ -255,6 +255,12 @@ def validate_x(x: Any) -> np.ndarray:
     xa = np.asarray(x, dtype=float)
     if xa.shape != (10,):
         raise ConfigError(f"x: expected a state of shape (10,), got shape {xa.shape}.")
+    if not np.all(np.isfinite(xa)):
+        bad = [i for i in range(10) if not np.isfinite(xa[i])]
+        raise ModelError(
+            f"x: expected a finite plant state, got non-finite entries at indices {bad} "
+            f"({xa.tolist()}); a controller cannot act on a diverged state."
+        )
     return xa
 
 

@@ -175,6 +175,11 @@ class FOC(Controller):
     ) -> None:
         super().__init__(config)
         self._validate_truth(plant, wind, faults)
+        if plant is not None and faults is not None:
+            # The fault force of the '80 % efficiency' reading acts through the luff input map
+            # of the plant: make the oracle's fault model match the true plant (as the
+            # simulator does), whatever model the faults object was built for.
+            faults = faults.for_model(plant)
         self.truth = _Truth(plant, wind, faults)
 
     def with_truth(self, plant: Any = None, wind: Any = None, faults: Any = None) -> FOC:
