@@ -263,6 +263,13 @@ class Scenario:
             )
         if self.mode not in MODES:
             raise ConfigError(f"{c}.mode: expected one of {list(MODES)}, got {self.mode!r}.")
+        alpha = getattr(self.controller, "alpha", 1.0)
+        if self.mode == "continuous" and alpha != 1.0:
+            raise ConfigError(
+                f"{c}.mode: 'continuous' is for integer-order laws only (the cross-check of "
+                f"spec section 3), but controller.alpha = {alpha}; use mode='sampled' for a "
+                "fractional order, or alpha = 1 for the continuous cross-check."
+            )
         _check_disturbance(c, "wind", self.wind, "WindPulse")
         _check_disturbance(c, "faults", self.faults, "ActuatorFaults")
         if self.limits is not None and not dataclasses.is_dataclass(self.limits):

@@ -54,24 +54,21 @@ def test_simulate_command_writes_every_file(tmp_path, capsys):
     assert scn.controller.alpha == 0.9 and scn.t_end == 0.5 and scn.faults is not None
     res = SimulationResult.load(out)
     np.testing.assert_array_equal(res.x[:, 1], frame["psi"].to_numpy())
-    if (out / "scenario.toml").exists():
-        try:
-            from telecrane.config import load_scenario
-        except ImportError:
-            return
-        assert load_scenario(out / "scenario.toml") == scn
-        # ... and the positional SCENARIO.toml form runs it again
-        again = tmp_path / "again"
-        assert main(["simulate", str(out / "scenario.toml"), "--out", str(again)]) == 0
-        res2 = SimulationResult.load(again)
-        np.testing.assert_array_equal(res.x, res2.x)
+    from telecrane.config import load_scenario
+
+    assert load_scenario(out / "scenario.toml") == scn
+    # ... and the positional SCENARIO.toml form runs it again
+    again = tmp_path / "again"
+    assert main(["simulate", str(out / "scenario.toml"), "--out", str(again)]) == 0
+    res2 = SimulationResult.load(again)
+    np.testing.assert_array_equal(res.x, res2.x)
 
 
 def test_shipped_scenario_by_name(tmp_path):
     """`telecrane simulate paper --t-end 0.2`: a shipped scenario file, CLI overrides on top."""
-    config = pytest.importorskip("telecrane.config")
-    if "paper" not in config.shipped_scenarios():
-        pytest.skip("no shipped paper scenario yet")
+    from telecrane import config
+
+    assert "paper" in config.shipped_scenarios()
     out = tmp_path / "paper"
     assert main(["simulate", "paper", "--t-end", "0.2", "--out", str(out)]) == 0
     scn = Scenario.from_dict(json.loads((out / "scenario.json").read_text()))
@@ -89,6 +86,22 @@ def test_refuses_a_non_empty_folder_without_force(tmp_path, capsys):
     assert main([*argv, "--force"]) == 0
     assert (out / "notes.txt").read_text() == "keep me"
     assert (out / "timeseries.csv").exists()
+
+
+def test_refused_continuous_fractional_run_leaves_no_folder(tmp_path, capsys):
+    out = tmp_path / "c"
+    assert main(["simulate", "--mode", "continuous", "--alpha", "0.9", "--out", str(out)]) == 2
+    assert "integer-order laws only" in capsys.readouterr().err
+    argv = ["simulate", "--mode", "continuous", "--alpha", "1", "--engine", "compiled"]
+    assert main([*argv, "--out", str(out)]) == 2
+    assert "NumPy engine only" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_seed_without_sensor_noise_is_noted(tmp_path, capsys):
+    argv = ["simulate", "--controller", "smc", "--t-end", "0.01", "--seed", "7"]
+    assert main([*argv, "--out", str(tmp_path / "s")]) == 0
+    assert "--seed 7 has no effect" in capsys.readouterr().out
 
 
 def test_diverged_run_exits_1_and_writes_its_files(tmp_path, capsys):

@@ -192,40 +192,37 @@ def _metrics_doc(res) -> dict[str, Any]:
     return doc
 
 
-def _write_toml(scn, path: Path) -> bool:
-    try:
-        from telecrane.config import dump_scenario
-    except ImportError:
-        dump_scenario = None
-    if dump_scenario is not None:
-        dump_scenario(
-            scn, path, description=f"resolved scenario of `telecrane simulate` ({scn.name})"
-        )
-        return True
-    try:
-        import tomli_w
-    except ImportError:
-        return False
+def _write_toml(scn, path: Path) -> None:
+    from telecrane.config import dump_scenario
 
-    def strip(d):
-        return {k: strip(v) if isinstance(v, dict) else v for k, v in d.items() if v is not None}
-
-    path.write_text(tomli_w.dumps(strip(scn.to_dict())), encoding="utf-8")
-    return True
+    dump_scenario(scn, path, description=f"resolved scenario of `telecrane simulate` ({scn.name})")
 
 
 def run(args: argparse.Namespace) -> int:
     from telecrane import metrics
+    from telecrane.errors import ConfigError
     from telecrane.simulate import simulate
 
     scn = _build_scenario(args)
+    if scn.mode == "continuous" and args.engine == "compiled":
+        # checked before the output folder is made, so a refused run leaves nothing behind
+        raise ConfigError(
+            "--engine compiled: the continuous mode runs on the NumPy engine only (the "
+            "controllers' continuous forms are NumPy functions); omit --engine or pass numpy."
+        )
+    notes = []
+    if args.seed is not None and not bool((scn.sensor_noise.std > 0).any()):
+        notes.append(
+            f"--seed {args.seed} has no effect: the scenario has no sensor noise (the seed "
+            "only draws the noise of sensor_noise)"
+        )
     out = Path(args.out)
     _prepare_out(out, args.force)
     res = simulate(scn, engine=args.engine)
     res.save(out)
     with open(out / "metrics.json", "w", encoding="utf-8") as fh:
         json.dump(_metrics_doc(res), fh, indent=2, allow_nan=False)
-    wrote_toml = _write_toml(scn, out / "scenario.toml")
+    _write_toml(scn, out / "scenario.toml")
 
     print(f"telecrane simulate: {scn.name}: {res.status} ({res.message})")
     print(
@@ -235,5 +232,7 @@ def run(args: argparse.Namespace) -> int:
     if res.ok:
         print(metrics.format_table(metrics.output_metrics(res)))
     files = [f for f in OUTPUT_FILES if (out / f).exists()]
-    print(f"  wrote {', '.join(files)} to {out}" + ("" if wrote_toml else " (no TOML writer)"))
+    print(f"  wrote {', '.join(files)} to {out}")
+    for note in notes:
+        print(f"  note: {note}")
     return 0 if res.ok else 1
