@@ -83,6 +83,16 @@ qw = 500
     assert scn.faults is None
 
 
+def test_override_tables_that_agree_with_the_preset_are_accepted(tmp_path):
+    p = _write(
+        tmp_path,
+        "[preset]\ncontroller = 'smc'\ndisturbance = 'wind+faults'\n"
+        "[controller]\nname = 'smc'\n[faults]\nluff_loss = 0.5\n",
+    )
+    scn = load_scenario(p)
+    assert scn.name == "smc-wind+faults" and scn.faults.luff_loss == 0.5
+
+
 def test_unset_removes_the_wind(tmp_path):
     p = _write(tmp_path, 'unset = ["wind"]\n[preset]\ndisturbance = "wind"\n')
     assert load_scenario(p).wind is None
@@ -115,6 +125,24 @@ def test_unset_removes_the_wind(tmp_path):
         ("[preset]\nTs = \n", ["not valid TOML"]),
         ("mode = 'analog'\n", ["mode", "sampled", "continuous"]),
         ("bogus = 1\n", ["bogus", "valid keys"]),
+        # override tables that contradict the preset they override
+        (
+            "[preset]\ncontroller = 'nfoc'\n[controller]\nname = 'smc'\n",
+            ["[controller].name = 'smc'", "'nfoc'", 'set preset.controller = "smc"', "drop"],
+        ),
+        (
+            "[controller]\nname = 'pid'\n[preset]\n",
+            ["preset.controller (default) = 'nfoc'", 'set preset.controller = "pid"'],
+        ),
+        (
+            "[preset]\ndisturbance = 'none'\n[wind]\nqw = 500\n",
+            ["[wind]", "'none'", "-none'", 'set preset.disturbance = "wind"'],
+        ),
+        ("[preset]\n[wind]\nqw = 500\n", ["preset.disturbance (default) = 'none'"]),
+        (
+            "[preset]\ndisturbance = 'wind'\n[faults]\nluff_loss = 0.5\n",
+            ["[faults]", "'wind'", 'set preset.disturbance = "wind+faults"'],
+        ),
     ],
 )
 def test_bad_files_are_clear_errors(tmp_path, text, must_contain):
@@ -171,3 +199,14 @@ def test_dumps_toml_round_trips_special_values():
 def test_dumps_toml_refuses_none():
     with pytest.raises(ConfigError, match="unset"):
         dumps_toml({"x": None})
+
+
+def test_the_command_in_the_shipped_paper_file_resolves_from_any_folder(tmp_path, monkeypatch):
+    import re
+    from importlib import resources
+
+    text = resources.files("telecrane.scenarios").joinpath("paper.toml").read_text()
+    m = re.search(r"telecrane simulate (\S+) --out", text)
+    assert m, "paper.toml should show how to run it"
+    monkeypatch.chdir(tmp_path)  # outside the package folder, no paper.toml here
+    assert load_scenario(m.group(1)) == load_scenario("paper")

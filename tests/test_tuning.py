@@ -347,7 +347,8 @@ def _quad_problem():
 )
 def test_optimiser_finds_known_minimum_of_a_quadratic(method, budget, tol):
     prob = _quad_problem()
-    r = tune(prob, method=method, budget=budget, seed=11)
+    # nelder-mead is deterministic and refuses a seed (it would ignore it)
+    r = tune(prob, method=method, budget=budget, seed=0 if method == "nelder-mead" else 11)
     x = r.best_params
     err = max(
         abs(x["controller.lam[1]"] - 1.3),
@@ -409,3 +410,60 @@ def test_cli_writes_every_file_and_refuses_a_non_empty_folder(tmp_path, capsys):
     assert main(["tune", str(bad), "--out", str(tmp_path / "o2")]) == 2
     err = capsys.readouterr().err
     assert "zeta" in err and "lam (3,)" in err
+
+
+# ------------------------------------------------------------- method-specific options
+@pytest.mark.parametrize(
+    ("method", "extra", "needles"),
+    [
+        ("random", "popsize = 8", ["[tune].popsize", "'differential_evolution'", "'random'"]),
+        ("nelder-mead", "popsize = 8", ["[tune].popsize", "'nelder-mead' would ignore it"]),
+        ("nelder-mead", "seed = 3", ["[tune].seed", "'random'", "'nelder-mead'"]),
+        ("nelder-mead", "workers = 2", ["[tune].workers", "'nelder-mead'"]),
+    ],
+)
+def test_spec_refuses_options_the_method_ignores(method, extra, needles):
+    text = _SPEC.replace('method = "random"', f'method = "{method}"').replace("seed = 3\n", "")
+    text = text.replace('name = "t"', f'name = "t"\n{extra}')
+    with pytest.raises(ConfigError) as info:
+        parse_tuning_spec(tomllib.loads(text))
+    msg = str(info.value)
+    for n in needles:
+        assert n in msg, f"{n!r} missing from: {msg}"
+
+
+def test_spec_accepts_options_where_they_apply():
+    text = _SPEC.replace('method = "random"', 'method = "differential_evolution"')
+    spec = parse_tuning_spec(tomllib.loads(text.replace('name = "t"', 'name = "t"\npopsize = 8')))
+    assert spec.popsize == 8 and spec.seed == 3
+    nm = parse_tuning_spec(
+        tomllib.loads(
+            _SPEC.replace('method = "random"', 'method = "nelder-mead"').replace("seed = 3\n", "")
+        )
+    )
+    assert nm.method == "nelder-mead" and nm.seed == 0 and nm.popsize is None
+
+
+def test_tune_refuses_options_the_method_ignores():
+    prob = _quad_problem()
+    for method in ("random", "nelder-mead"):
+        with pytest.raises(ConfigError, match=r"popsize \(= 6\) applies to method"):
+            tune(prob, method=method, budget=5, popsize=6)
+    with pytest.raises(ConfigError, match=r"seed \(= 4\).*nelder-mead is deterministic"):
+        tune(prob, method="nelder-mead", budget=5, seed=4)
+
+
+def test_cli_method_override_refuses_an_ignored_spec_option(tmp_path, capsys):
+    text = _SPEC.replace('method = "random"', 'method = "differential_evolution"')
+    spec = tmp_path / "de.toml"
+    spec.write_text(text.replace('name = "t"', 'name = "t"\npopsize = 5'), encoding="utf-8")
+    out = tmp_path / "o"
+    assert main(["tune", str(spec), "--out", str(out), "--method", "random"]) == 2
+    err = capsys.readouterr().err
+    assert "[tune].popsize = 5" in err and "--method random" in err, err
+    plain = tmp_path / "plain.toml"
+    plain.write_text(_SPEC, encoding="utf-8")  # random with seed = 3
+    assert main(["tune", str(plain), "--out", str(out), "--method", "nelder-mead"]) == 2
+    err = capsys.readouterr().err
+    assert "[tune].seed = 3" in err and "--method nelder-mead" in err, err
+    assert not out.exists()

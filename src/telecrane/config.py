@@ -164,6 +164,7 @@ def scenario_from_mapping(doc: Mapping[str, Any], source: str = "<mapping>") -> 
             base = paper_scenario(**kwargs).to_dict()
         except ConfigError as exc:
             raise ConfigError(f"{source}: [preset]: {exc}") from None
+        _check_preset_contradictions(preset, base, doc, source)
         merged = _merge_strict(base, doc, source, path="")
     else:
         merged = doc
@@ -232,6 +233,39 @@ def _validate_preset(preset: Any, source: str) -> dict[str, Any]:
                 )
         out["uncertainty"] = {k: float(v) for k, v in u.items()}
     return out
+
+
+def _check_preset_contradictions(
+    preset: Mapping[str, Any], base: Mapping[str, Any], doc: Mapping[str, Any], source: str
+) -> None:
+    """Refuse override tables that contradict the preset they override.
+
+    The other tables override *fields* of the preset's scenario; they must not switch the
+    controller (``[controller].name``) or switch a disturbance on that the preset leaves off
+    (a ``[wind]`` or ``[faults]`` table under ``preset.disturbance = "none"``), since the run
+    would keep the preset's name (e.g. ``nfoc-a0.9-none``) while running something else.
+    """
+    given = "preset.controller" if "controller" in preset else "preset.controller (default)"
+    ctl = doc.get("controller")
+    base_ctl = base["controller"]["name"] if isinstance(base.get("controller"), Mapping) else None
+    if isinstance(ctl, Mapping) and "name" in ctl and ctl["name"] != base_ctl:
+        n = ctl["name"]
+        raise ConfigError(
+            f"{source}: [controller].name = {n!r} contradicts {given} = {base_ctl!r}: the "
+            "[controller] table overrides fields of the preset's controller and cannot switch "
+            f"controllers; set preset.controller = {_string(str(n))} (or drop [controller].name)"
+        )
+    dist = preset.get("disturbance", "none")
+    dgiven = "preset.disturbance" if "disturbance" in preset else "preset.disturbance (default)"
+    need = {"wind": '"wind" or "wind+faults"', "faults": '"wind+faults"'}
+    for key in ("wind", "faults"):
+        if key in doc and base.get(key) is None:
+            raise ConfigError(
+                f"{source}: a [{key}] table with {dgiven} = {dist!r} would switch the {key} on "
+                f"while the run keeps the name {base.get('name')!r}; set preset.disturbance = "
+                f"{need[key]} to run with the {key} (its fields can then be overridden in "
+                f"[{key}]), or drop the [{key}] table"
+            )
 
 
 def _controller_names() -> list[str]:

@@ -242,14 +242,40 @@ def _cell(df: Any, block: str, metric: str, output: str) -> tuple[float, float, 
     return float(r["ours"]), float(r["paper"]), str(r["note"])
 
 
-def _block_table(df: Any, block: str) -> Table:
+def _scenario_ts() -> float:
+    """The controller period of the paper's scenario (the full run's Ts)."""
+    from telecrane.scenario import paper_scenario
+
+    return float(paper_scenario().Ts)
+
+
+def _coarse_ts(an: Any) -> bool:
+    """Whether the runs used another Ts than the paper's scenario (``--quick`` or ``--ts``)."""
+    return bool(getattr(an, "quick", False)) or not math.isclose(an.Ts, _scenario_ts())
+
+
+def _ts_label(an: Any) -> str:
+    return "QUICK MODE" if getattr(an, "quick", False) else "NON-DEFAULT Ts"
+
+
+def _ts_block_note(an: Any) -> str:
+    """The short notice printed under every Table 3/4 block when Ts is not the scenario's."""
+    return (
+        f"{_ts_label(an)} (Ts = {an.Ts:g} s, the paper's scenario uses {_scenario_ts():g} s): "
+        "Af, ts and the divergence times in this block depend strongly on Ts; compare the "
+        "full run, not these numbers, with the paper."
+    )
+
+
+def _block_table(df: Any, block: str, ts_note: str = "") -> Table:
     from telecrane.paper_data import METRICS, OUTPUTS
 
     header = ["metric"]
     for o in OUTPUTS:
         header += [f"{o} ours", f"{o} paper", f"{o} diff"]
     rows = []
-    notes: list[str] = []
+    # cause (e.g. "run pid-none diverged at t = 11.73 s") -> the metric rows it blanks
+    causes: dict[str, list[str]] = {}
     for m in METRICS:
         row = [m]
         for o in OUTPUTS:
@@ -259,14 +285,30 @@ def _block_table(df: Any, block: str) -> Table:
                 "X" if not _finite(paper) else fmt(paper),
                 fmt(ours - paper) if _finite(ours) and _finite(paper) else "n/a",
             ]
-            if note and note not in notes:
-                notes.append(note)
+            for cause in (c.strip() for c in note.split("; ")) if note else ():
+                rows_of = causes.setdefault(cause, [])
+                if cause and m not in rows_of:
+                    rows_of.append(m)
         rows.append(tuple(row))
     return Table(
         tuple(header),
         tuple(rows),
         caption=block,
-        notes=(_METRIC_UNITS_NOTE, *(f"n/a: {n}" for n in notes)),
+        notes=(_METRIC_UNITS_NOTE, *_na_footnote(causes), *((ts_note,) if ts_note else ())),
+    )
+
+
+def _na_footnote(causes: dict[str, list[str]]) -> tuple[str, ...]:
+    """One footnote per table block saying which rows are n/a and why."""
+    causes = {c: ms for c, ms in causes.items() if c and ms}
+    if not causes:
+        return ()
+    parts = [f"{c} (row{'s' if len(ms) > 1 else ''} {', '.join(ms)})" for c, ms in causes.items()]
+    return (
+        "n/a in the ours and diff columns: the metric needs a run that diverged or failed: "
+        + "; ".join(parts)
+        + ". (Mp, ts, ess use the undisturbed run; Aw the wind and undisturbed runs; Af the "
+        "wind + faults and wind runs.)",
     )
 
 
@@ -280,7 +322,7 @@ def definition_blocks(an: Any) -> list[Block]:
             "pair (wind, undisturbed) for t >= 20 s and Af on the pair (wind + faults, wind) "
             f"for t >= 25 s. Controller period Ts = {an.Ts:g} s (sampled-data, zero-order "
             "hold, RK4)."
-            + (" QUICK MODE: coarser Ts than the paper's scenario." if an.quick else "")
+            + (f" {_ts_block_note(an).replace(' in this block', '')}" if _coarse_ts(an) else "")
         ),
         Bullets(tuple(f"**{m}**: {DEFINITIONS[m]}" for m in ("Mp", "ts", "ess", "Aw", "Af"))),
     ]
@@ -298,8 +340,9 @@ def comparison_blocks(an: Any, table: int, definitions: bool = True) -> list[Blo
     blocks: list[Block] = [Heading(_TABLE_TITLES[table], 2)]
     if definitions:
         blocks += definition_blocks(an)
+    ts_note = _ts_block_note(an) if _coarse_ts(an) else ""
     for block in dict.fromkeys(df["block"]):
-        blocks.append(_block_table(df, block))
+        blocks.append(_block_table(df, block, ts_note))
     return blocks
 
 
@@ -374,7 +417,7 @@ def _explain_settling(an: Any) -> list[Block]:
     if not items:
         return []
     diffs = [_cell(an.table3, f"FO = {r['alpha']:g}", "ts", r["output"]) for r in an.closed_form]
-    gaps = [p - o for o, p, _ in diffs if _finite(o) and _finite(p)]
+    gaps = [o - p for o, p, _ in diffs if _finite(o) and _finite(p)]
 
     def _agree(name: str) -> float:
         vals = [
@@ -393,8 +436,8 @@ def _explain_settling(an: Any) -> list[Block]:
     )
     if gaps:
         text += (
-            f"The paper's values differ from ours by {fmt(min(gaps))} to {fmt(max(gaps))} s "
-            "(paper - ours)."
+            f"Ours differ from the paper's values by {fmt(min(gaps))} to {fmt(max(gaps))} s "
+            "(diff = ours - paper, as in the tables)."
         )
     return [Heading("Settling times", 3), Para(text), Bullets(tuple(items))]
 
@@ -773,11 +816,18 @@ def paper_report(an: Any) -> list[Block]:
             "series in `runs/`; nothing is tuned to the paper's values."
         ),
     ]
-    if an.quick:
+    if _coarse_ts(an):
+        what = "Quick mode" if getattr(an, "quick", False) else "Non-default controller period"
         blocks.append(
             Para(
-                "**Quick mode**: coarser controller period than the paper's scenario, for a first "
-                "look; numbers differ from the full run in their later digits."
+                f"**{what}** (Ts = {an.Ts:g} s; the paper's scenario and the full run use "
+                f"Ts = {_scenario_ts():g} s): a first look, not a reproduction. The controller "
+                "acts on samples held for one period, so Ts enters the closed loop itself and "
+                "the numbers here are not the full run's to a few digits. The fault deviations "
+                "Af, the settling times ts and the times at which unstable runs diverge depend "
+                "strongly on Ts (Af can differ by large factors, ts and divergence times by "
+                "seconds); the other metrics change too. The full run (`telecrane reproduce` "
+                "without `--quick` or `--ts`) is the one to compare with the paper."
             )
         )
     if errors:

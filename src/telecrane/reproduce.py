@@ -281,23 +281,26 @@ def resolve_scenario(spec: RunSpec, Ts: float | None = None):
 def prepare_output(out: str | Path, force: bool) -> Path:
     """Create the output folder; refuse to mix with old results unless ``force``.
 
-    An existing non-empty folder is refused without ``force``. With ``force`` it is deleted
-    completely, but only if it carries the :data:`MARKER` of an earlier reproduction (so a
-    mistyped path never deletes unrelated files).
+    An existing non-empty folder without the :data:`MARKER` of an earlier reproduction is
+    always refused (so a mistyped path never deletes unrelated files, and ``--force`` is not
+    suggested where it would not help). One with the marker is refused without ``force`` and
+    deleted completely with it.
     """
     p = Path(out)
     if p.exists() and not p.is_dir():
         raise FileExistsError(f"{p} exists and is not a folder; choose another --out")
     if p.is_dir() and any(p.iterdir()):
-        if not force:
-            raise FileExistsError(
-                f"{p} is not empty (it holds earlier results); re-run with --force to replace "
-                "them completely, or choose another --out"
-            )
+        # The marker is checked first: --force is only suggested where it would work.
         if not (p / MARKER).exists():
             raise FileExistsError(
                 f"{p} is not empty and was not written by telecrane reproduce (no {MARKER} "
-                "file); --force only replaces earlier reproduction folders. Choose another --out"
+                "file): it holds other files, which are never replaced (not even with --force). "
+                "Choose another --out (a new or empty folder)"
+            )
+        if not force:
+            raise FileExistsError(
+                f"{p} holds an earlier reproduction; re-run with --force to replace it "
+                "completely, or choose another --out"
             )
         shutil.rmtree(p)
     p.mkdir(parents=True, exist_ok=True)

@@ -913,13 +913,15 @@ def tune(
         Number of evaluations the optimiser may request (the baseline evaluation is extra).
     seed
         Seed of the search (initial population, mutations, random points). Same seed, same
-        history (except ``wall_time``).
+        history (except ``wall_time``). Nelder-Mead is deterministic: a seed other than 0 is a
+        ConfigError there (it would be ignored).
     workers
         1: evaluate in this process; N > 1: a process pool of N (differential evolution and
         random search; Nelder-Mead is serial and needs 1).
     popsize
         Differential evolution's population (absolute number of points, >= 5); default
-        ``max(5, min(4 * n_parameters, budget // 4))``.
+        ``max(5, min(4 * n_parameters, budget // 4))``. Given with another method it is a
+        ConfigError (it would be ignored).
 
     Returns
     -------
@@ -939,6 +941,17 @@ def tune(
         raise ConfigError(
             "tune: nelder-mead evaluates one point at a time, so workers must be 1 (got "
             f"{workers}); use differential_evolution or random for a process pool."
+        )
+    if popsize is not None and method != "differential_evolution":
+        raise ConfigError(
+            f"tune: popsize (= {popsize!r}) applies to method 'differential_evolution' only; "
+            f"method {method!r} would ignore it. Drop popsize or use differential_evolution."
+        )
+    if method == "nelder-mead" and seed != 0:
+        raise ConfigError(
+            f"tune: seed (= {seed}) applies to methods 'differential_evolution' and 'random' "
+            "only; nelder-mead is deterministic (it starts at the baseline gains) and would "
+            "ignore it. Drop the seed or use another method."
         )
     n = len(problem.parameters)
     notes: list[str] = []
@@ -1212,6 +1225,18 @@ def parse_tuning_spec(
         isinstance(popsize, bool) or not isinstance(popsize, int) or popsize < 5
     ):
         raise ConfigError(f"{source}: [tune].popsize expected an integer >= 5, got {popsize!r}.")
+    # options that only some methods use are refused when set for another (never ignored)
+    method_only = {
+        "popsize": (("differential_evolution",), popsize is not None),
+        "seed": (("differential_evolution", "random"), "seed" in t),
+        "workers": (("differential_evolution", "random"), ints["workers"] != 1),
+    }
+    for key, (methods, given) in method_only.items():
+        if given and method not in methods:
+            raise ConfigError(
+                f"{source}: [tune].{key} applies to method(s) {', '.join(map(repr, methods))} "
+                f"only; method {method!r} would ignore it. Remove {key} or change the method."
+            )
     if "base" not in d:
         raise ConfigError(
             f"{source}: missing [base] (the scenario to tune on, e.g. controller = 'smc')."

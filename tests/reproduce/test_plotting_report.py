@@ -116,3 +116,64 @@ def test_markdown_and_html_rendering(tmp_path):
     assert "figures/f.png" not in html  # self-contained: no link to the file
     with pytest.raises(ValueError, match="row 0 has 1 cells"):
         rep.Table(("a", "b"), (("1",),))
+
+
+def _fake_analysis(quick: bool, Ts: float):
+    """A stand-in with the Analysis fields comparison_blocks reads (one PID-like block)."""
+    import types
+
+    import pandas as pd
+
+    from telecrane.paper_data import METRICS, OUTPUTS
+
+    why = {
+        "Mp": "run p-none diverged at t = 8.43 s",
+        "ts": "run p-none diverged at t = 8.43 s",
+        "ess": "run p-none diverged at t = 8.43 s",
+        "Aw": "run p-wind diverged at t = 8.40 s; run p-none diverged at t = 8.43 s",
+        "Af": "run p-wf diverged at t = 8.41 s; run p-wind diverged at t = 8.40 s",
+    }
+    rows = []
+    for block in ("ok block", "pid block"):
+        for m in METRICS:
+            for o in OUTPUTS:
+                bad = block == "pid block"
+                rows.append(
+                    {
+                        "block": block,
+                        "metric": m,
+                        "output": o,
+                        "ours": float("nan") if bad else 1.0,
+                        "paper": 2.0,
+                        "note": why[m] if bad else "",
+                    }
+                )
+    return types.SimpleNamespace(quick=quick, Ts=Ts, table3=pd.DataFrame(rows))
+
+
+def test_block_footnote_names_the_rows_each_failed_run_blanks():
+    blocks = rep.comparison_blocks(_fake_analysis(False, 1e-3), 3, definitions=False)
+    tables = {b.caption: b for b in blocks if isinstance(b, rep.Table)}
+    assert [n for n in tables["ok block"].notes if "n/a" in n] == []
+    na = [n for n in tables["pid block"].notes if n.startswith("n/a")]
+    assert len(na) == 1, tables["pid block"].notes  # one footnote per block, not one per note
+    assert "run p-none diverged at t = 8.43 s (rows Mp, ts, ess, Aw)" in na[0], na[0]
+    assert "run p-wind diverged at t = 8.40 s (rows Aw, Af)" in na[0], na[0]
+    assert "run p-wf diverged at t = 8.41 s (row Af)" in na[0], na[0]
+
+
+@pytest.mark.parametrize(("quick", "Ts"), [(False, 1e-3), (True, 1e-2), (False, 5e-3)])
+def test_ts_notice_beside_every_block_only_when_ts_is_not_the_scenarios(quick, Ts):
+    an = _fake_analysis(quick, Ts)
+    blocks = rep.comparison_blocks(an, 3)
+    tables = [b for b in blocks if isinstance(b, rep.Table)]
+    assert len(tables) == 2
+    coarse = quick or Ts != 1e-3
+    for t in tables:
+        ts_notes = [n for n in t.notes if "depend strongly on Ts" in n]
+        assert len(ts_notes) == (1 if coarse else 0), t.notes
+        if coarse:
+            assert f"Ts = {Ts:g} s" in ts_notes[0] and "Af, ts" in ts_notes[0]
+            assert ("QUICK MODE" in ts_notes[0]) == quick
+    text = rep.render_markdown(blocks, ".")
+    assert ("compare the full run" in text) == coarse

@@ -150,12 +150,105 @@ def test_parquet_and_csv_agree(out):
     assert np.array_equal(a.to_numpy(), b.to_numpy(), equal_nan=True)
 
 
+def _md_tables(md: str) -> dict[str, tuple[list[str], dict[str, list[str]], list[str]]]:
+    """``{caption: (header, {metric: cells}, notes)}`` of the Markdown tables in ``md``."""
+    tables: dict = {}
+    lines = md.splitlines()
+    for i, line in enumerate(lines):
+        if not (line.startswith("**") and line.endswith("**")):
+            continue
+        j = i + 1
+        while j < len(lines) and not lines[j].strip():
+            j += 1
+        if j >= len(lines) or not lines[j].startswith("| metric |"):
+            continue
+        header = [c.strip() for c in lines[j].strip("|").split(" | ")]
+        rows, notes = {}, []
+        k = j + 2
+        while k < len(lines) and lines[k].startswith("| "):
+            cells = [c.strip() for c in lines[k].strip().strip("|").split(" | ")]
+            rows[cells[0]] = cells
+            k += 1
+        while k < len(lines) and (not lines[k].strip() or lines[k].startswith("*")):
+            if lines[k].startswith("*"):
+                notes.append(lines[k].strip("*"))
+            k += 1
+        tables[line.strip("*")] = (header, rows, notes)
+    return tables
+
+
+@pytest.mark.parametrize("table", [3, 4])
+def test_markdown_tables_put_each_number_in_its_cell(out, table):
+    df = pd.read_csv(out / "tables" / f"table{table}.csv")
+    for md in ((out / "tables" / f"table{table}.md").read_text(), (out / "report.md").read_text()):
+        tables = _md_tables(md)
+        checked = 0
+        for _, r in df.iterrows():
+            header, rows, _ = tables[r["block"]]
+            cells = rows[r["metric"]]
+            assert len(cells) == len(header) == 13, (header, cells)
+            ours = cells[header.index(f"{r['output']} ours")]
+            paper = cells[header.index(f"{r['output']} paper")]
+            diff = cells[header.index(f"{r['output']} diff")]
+            assert ours == fmt(r["ours"]), (r.to_dict(), cells)
+            assert paper == ("X" if pd.isna(r["paper"]) else fmt(r["paper"])), r.to_dict()
+            if pd.isna(r["ours"]) or pd.isna(r["paper"]):
+                assert diff == "n/a", (r.to_dict(), cells)
+            else:
+                assert diff == fmt(r["ours"] - r["paper"]), (r.to_dict(), cells)
+            checked += 1
+        assert checked == 60
+
+
+def test_quick_mode_is_flagged_beside_every_table_block(out):
+    report = (out / "report.md").read_text()
+    assert "later digits" not in report
+    assert "**Quick mode** (Ts = 0.01 s" in report
+    assert "Af, the settling times ts and the times at which unstable runs diverge" in report
+    assert "is the one to compare with the paper" in report
+    for table in (3, 4):
+        for md in (report, (out / "tables" / f"table{table}.md").read_text()):
+            blocks = pd.read_csv(out / "tables" / f"table{table}.csv")["block"].unique()
+            tables = _md_tables(md)
+            for b in blocks:
+                notes = tables[b][2]
+                assert sum("QUICK MODE (Ts = 0.01 s" in n for n in notes) == 1, (b, notes)
+                assert any("Af, ts and the divergence times" in n for n in notes), (b, notes)
+
+
+def test_pid_block_has_one_footnote_naming_its_rows(out):
+    _, rows, notes = _md_tables((out / "report.md").read_text())["PID (59) as printed"]
+    status = {r["id"]: r for r in csv.DictReader(open(out / "summary.csv", encoding="utf-8"))}
+    assert status["pid-none"]["status"] == "diverged", status["pid-none"]
+    na = [n for n in notes if n.startswith("n/a")]
+    assert len(na) == 1, notes
+    t_fail = float(status["pid-none"]["t_fail"])
+    assert f"run pid-none diverged at t = {t_fail:.2f} s (rows Mp, ts, ess" in na[0], na[0]
+    assert all(c == "n/a" for c in rows["Mp"][1::3]), rows["Mp"]
+
+
+def test_settling_paragraph_uses_ours_minus_paper(out):
+    report = (out / "report.md").read_text()
+    df = pd.read_csv(out / "tables" / "table3.csv")
+    cf = pd.read_csv(out / "tables" / "closed_form.csv")
+    gaps = []
+    for _, r in cf.iterrows():
+        row = df[
+            (df["block"] == f"FO = {r['alpha']:g}")
+            & (df["metric"] == "ts")
+            & (df["output"] == r["output"])
+        ].iloc[0]
+        gaps.append(row["ours"] - row["paper"])
+    assert "paper - ours" not in report
+    assert (
+        f"Ours differ from the paper's values by {fmt(min(gaps))} to {fmt(max(gaps))} s "
+        "(diff = ours - paper" in report
+    )
+
+
 def test_markdown_tables_and_report_quote_the_computed_numbers(out):
     df = pd.read_csv(out / "tables" / "table3.csv")
-    md = (out / "tables" / "table3.md").read_text()
     report = (out / "report.md").read_text()
-    for v in df["ours"]:
-        assert f"| {fmt(v)} |" in md or f" {fmt(v)} " in md
     cf = pd.read_csv(out / "tables" / "closed_form.csv")
     assert len(cf) == 6
     for _, r in cf.iterrows():
@@ -167,9 +260,11 @@ def test_markdown_tables_and_report_quote_the_computed_numbers(out):
         ]["ours"].iloc[0]
         assert f"our ess is {fmt(ess)}" in report
         assert f"prediction is {fmt(r['ess_pred'])}" in report
-    for oc in csv.DictReader(open(out / "summary.csv", encoding="utf-8")):
-        if oc["id"] == "pid-none" and oc["status"] == "diverged":
-            assert f"diverges at t = {float(oc['t_fail']):.2f} s" in report
+    status = {r["id"]: r for r in csv.DictReader(open(out / "summary.csv", encoding="utf-8"))}
+    oc = status["pid-none"]
+    # The printed PID (59) diverges with the Table 2 gains (spec section 5); the report says so.
+    assert oc["status"] == "diverged", oc
+    assert f"diverges at t = {float(oc['t_fail']):.2f} s" in report
 
 
 def test_html_report_is_self_contained(out):
@@ -190,7 +285,7 @@ def test_saved_scenarios_reload(out):
 
 
 def test_rerun_into_the_same_folder_is_refused(out):
-    with pytest.raises(FileExistsError, match="--force"):
+    with pytest.raises(FileExistsError, match="earlier reproduction; re-run with --force"):
         R.prepare_output(out, force=False)
     assert main(["reproduce", "--quick", "--out", str(out), "--no-progress"]) == 2
 
@@ -199,8 +294,12 @@ def test_force_only_replaces_reproduction_folders(tmp_path):
     other = tmp_path / "mine"
     other.mkdir()
     (other / "thesis.tex").write_text("precious")
-    with pytest.raises(FileExistsError, match="not written by telecrane reproduce"):
-        R.prepare_output(other, force=True)
+    for force in (False, True):
+        with pytest.raises(FileExistsError, match="not written by telecrane reproduce") as exc:
+            R.prepare_output(other, force=force)
+        # --force would not help here, so it is not suggested as the fix
+        assert "re-run with --force" not in str(exc.value)
+        assert "Choose another --out" in str(exc.value)
     assert (other / "thesis.tex").read_text() == "precious"
     old = tmp_path / "old"
     R.prepare_output(old, force=False)

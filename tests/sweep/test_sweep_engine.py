@@ -183,3 +183,75 @@ def test_first_order_index_against_closed_forms():
     assert err.max() < 0.03, f"linear S1 {est}: largest difference {err.max():.4f}"
     # Spearman misses the non-monotone x2 effect of Ishigami (sin^2 is even); S1 does not.
     assert abs(stats.spearmanr(x[:, 1], y).statistic) < 0.05
+
+
+def test_draws_hold_the_drawn_numbers_and_results_the_scaled_values(serial_run):
+    # docs/sweeps.md: same column names, different meaning (relative draw vs absolute value).
+    draws = pd.read_parquet(serial_run.out / "draws.parquet").set_index("draw")
+    df = serial_run.table
+    nominal = sweep_standin.BASE["plant"]["mp"]  # plant.mp: scale = "relative"
+    expect = nominal * (1.0 + draws.loc[df["draw"], "plant.mp"].to_numpy())
+    diff = np.abs(df["plant.mp"].to_numpy() - expect)
+    assert diff.max() <= 1e-12 * nominal, f"largest difference {diff.max():.3e}"
+    assert draws["plant.mp"].between(-0.5, 1.0).all()  # the relative change itself
+    # plant.bp is absolute: both tables hold the same number
+    np.testing.assert_array_equal(
+        df["plant.bp"].to_numpy(), draws.loc[df["draw"], "plant.bp"].to_numpy()
+    )
+
+
+def test_executor_options_that_would_be_ignored_are_errors(tmp_path):
+    with pytest.raises(ConfigError, match="workers=2 with executor='serial'"):
+        run_sweep(standin_spec(2), tmp_path / "s", executor="serial", workers=2)
+    with pytest.raises(ConfigError, match="executor='dask'"):
+        run_sweep(standin_spec(2), tmp_path / "d", scheduler="tcp://127.0.0.1:1", workers=2)
+    with pytest.raises(ConfigError, match="executor='serial'"):
+        run_sweep(standin_spec(2), tmp_path / "x", executor="serial", scheduler="tcp://x:1")
+    assert not any(tmp_path.iterdir()), "nothing may be written before the options are checked"
+
+
+def _figure_table() -> pd.DataFrame:
+    # controller "b" has 0 ok runs; "a" has three
+    rows = [
+        {"controller": c, "draw": d, "status": "ok" if c == "a" else "diverged"}
+        | {"ess_psi": (0.1 * (d + 1) if c == "a" else math.nan), "ts_q": 2.0 + d, "Aw_q": 1.0}
+        for d in range(3)
+        for c in ("a", "b")
+    ]
+    return pd.DataFrame(rows)
+
+
+def test_figures_label_metric_axes_with_units_and_mark_empty_groups(monkeypatch, tmp_path):
+    figs = []
+    monkeypatch.setattr(analysis, "_save", lambda fig, path: figs.append(fig) or path)
+    df = _figure_table()
+    metrics = ["ess_psi", "ts_q", "Aw_q"]
+    analysis.plot_distributions(df, metrics, tmp_path / "d.png")
+    analysis.plot_worst_cases(df, metrics, tmp_path / "w.png")
+    dist, worst = figs
+    want = ["ess_psi [deg]", "ts_q [s]", "Aw_q"]  # Aw_q: not a run_case metric, no unit known
+    try:
+        assert [ax.get_ylabel() for ax in dist.axes[:3]] == want
+        assert [ax.get_xlabel() for ax in worst.axes[:3]] == [f"v: {w}" for w in want]
+        for fig in (dist, worst):
+            for ax in fig.axes[:3]:
+                texts = [t.get_text() for t in ax.texts]
+                assert any("0 ok runs" in t for t in texts), (fig, ax.get_title(), texts)
+        legend = [t.get_text() for t in worst.axes[0].get_legend().get_texts()]
+        assert legend == ["a", "b: 0 ok runs"]
+    finally:
+        import matplotlib.pyplot as plt
+
+        for fig in figs:
+            plt.close(fig)
+
+
+def test_metric_units_follow_telecrane_metrics():
+    from telecrane.metrics import _unit
+
+    assert analysis.metric_unit("ess_psi") == "deg" == _unit("psi", "ess")
+    assert analysis.metric_unit("Mp_theta") == "deg" and analysis.metric_unit("Mp_q") == "%"
+    assert analysis.metric_unit("iae_s") == "m s" and analysis.metric_unit("ts_theta") == "s"
+    assert analysis.metric_unit("peak_Mh") == "N m"
+    assert analysis.metric_unit("chattering_Fl") == "N/s"
+    assert analysis.metric_unit("Aw_q") is None and analysis.metric_label("x") == "x"

@@ -150,3 +150,11 @@ def test_docs_examples_run(capsys):
     assert len(tasks) == 2 * spec.draws
     exec(compile(py_blocks[0], "docs/sweeps.md", "exec"), {})
     assert "plant.mp" in capsys.readouterr().out
+
+
+def test_metric_list_is_what_run_case_returns(serial_real):
+    # Independent path: the metric columns of a real sweep without a metric list (every
+    # numeric output of run_case) are exactly the names the spec validation accepts.
+    from telecrane.sweep.spec import run_case_metrics
+
+    assert serial_real.metrics == list(run_case_metrics())

@@ -228,3 +228,25 @@ def test_ctrl_c_stops_cleanly_and_resumes(tmp_path):
     res = run_sweep(parse_spec(doc), out, executor="serial", reports=False)
     assert (res.n_skipped, res.n_run) == (n_before, 40 - n_before)
     assert not res.table.duplicated(["draw", "controller"]).any() and len(res.table) == 40
+
+
+@pytest.mark.parametrize(
+    ("extra", "needles"),
+    [
+        (["--serial", "--workers", "2"], ["--serial", "--workers", "ignored"]),
+        (["--serial", "--scheduler", "tcp://x:1"], ["--serial", "--scheduler"]),
+        (["--serial", "--chunk-size", "3"], ["--serial", "--chunk-size"]),
+        (["--scheduler", "tcp://x:1", "--workers", "2"], ["--workers", "--scheduler"]),
+    ],
+)
+def test_cli_contradictory_executor_options_are_errors(tmp_path, capsys, extra, needles):
+    from telecrane.cli import main
+
+    good = tmp_path / "good.toml"
+    good.write_text(to_toml(standin_doc(2)))
+    out = tmp_path / "o"
+    assert main(["sweep", str(good), "--out", str(out), "--quiet", *extra]) == 2
+    err = capsys.readouterr().err
+    for n in needles:
+        assert n in err, f"{n!r} missing from: {err}"
+    assert not out.exists(), "nothing may be written before the options are checked"

@@ -209,3 +209,56 @@ def test_factor_scale_and_digest():
     assert spec.digest() == parse_spec(copy.deepcopy(doc)).digest()
     assert spec.digest() != parse_spec(_doc_with("params/plant.mp/high", 2.5, doc)).digest()
     assert spec.digest() != parse_spec(_doc_with("sweep/draws", 5, doc)).digest()
+
+
+# ----------------------------------------------------------------------------- metric names
+def _paper_doc(metrics) -> dict:
+    return {
+        "sweep": {"name": "m", "draws": 2, "seed": 1, "metrics": metrics},
+        "base": {"scenario": "paper", "disturbance": "none", "set": {"t_end": 0.5}},
+        "controllers": {"smc": {"controller": "smc"}},
+        "params": {"plant.mp": {"dist": "uniform", "low": -0.1, "high": 0.1, "scale": "relative"}},
+    }
+
+
+def test_metric_typo_is_refused_when_the_spec_is_parsed(tmp_path):
+    from telecrane.sweep.spec import run_case_metrics
+
+    # Review finding: "ess_psy" was only found after the runs, and the folder was then bound.
+    with pytest.raises(ConfigError) as info:
+        parse_spec(_paper_doc(["Mp_psi", "ess_psy"]))
+    msg = str(info.value)
+    assert "unknown metric name(s) ['ess_psy']" in msg, msg
+    assert "did you mean ['ess_psi'" in msg, msg
+    for valid in run_case_metrics():
+        assert valid in msg, f"{valid!r} missing from the list of valid metrics: {msg}"
+    # the same through a file, before any run or file in --out
+    spec_file = tmp_path / "typo.toml"
+    spec_file.write_text(
+        "[sweep]\ndraws = 2\nmetrics = ['ess_psy']\n[controllers.smc]\ncontroller = 'smc'\n"
+    )
+    with pytest.raises(ConfigError, match=r"typo\.toml: sweep\.metrics: unknown metric"):
+        load_spec(spec_file)
+    assert parse_spec(_paper_doc(["ess_psi", "iae_q", "chattering_Fe"])).metrics == (
+        "ess_psi",
+        "iae_q",
+        "chattering_Fe",
+    )
+
+
+def test_run_case_metric_names_come_from_metrics_summary():
+    from telecrane.metrics import DEFINITIONS, OUTPUT_METRICS
+    from telecrane.results import INPUT_NAMES, OUTPUT_NAMES
+    from telecrane.sweep.spec import RESERVED_COLUMNS, run_case_metrics
+
+    names = run_case_metrics()
+    assert len(names) == len(set(names))
+    # every output metric of every output, the iae alias, and the input metrics
+    for m in OUTPUT_METRICS:
+        for o in OUTPUT_NAMES:
+            assert f"{m}_{o}" in names and f"iae_{o}" in names
+    for m in ("peak", "effort", "chattering"):
+        assert m in DEFINITIONS
+        for i in INPUT_NAMES:
+            assert f"{m}_{i}" in names
+    assert not set(names) & set(RESERVED_COLUMNS)

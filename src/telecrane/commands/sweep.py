@@ -66,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
     from telecrane.errors import ConfigError
     from telecrane.sweep import load_spec, run_sweep
 
+    _check_executor_options(args)
     spec = load_spec(args.spec)
     if args.draws is not None:
         if args.draws < 1:
@@ -75,8 +76,6 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--workers: expected a positive integer, got {args.workers}.")
     if args.chunk_size is not None and args.chunk_size < 1:
         raise ConfigError(f"--chunk-size: expected a positive integer, got {args.chunk_size}.")
-    if args.serial and args.scheduler:
-        raise ConfigError("--serial and --scheduler exclude each other; choose one.")
     executor = "serial" if args.serial else ("dask" if args.scheduler else "process")
     try:
         outcome = run_sweep(
@@ -113,6 +112,34 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         _print_summary(outcome)
     return 0
+
+
+def _check_executor_options(args: argparse.Namespace) -> None:
+    """Refuse options that the chosen executor would ignore (before anything is read or run).
+
+    ``--serial`` runs in this process: ``--workers`` (pool size), ``--scheduler`` (Dask) and
+    ``--chunk-size`` (runs per submitted task) have no meaning there. ``--scheduler`` runs on
+    the Dask cluster, whose size is the cluster's: ``--workers`` (local pool) has none.
+    """
+    from telecrane.errors import ConfigError
+
+    given = {
+        "--workers": args.workers is not None,
+        "--scheduler": args.scheduler is not None,
+        "--chunk-size": args.chunk_size is not None,
+    }
+    if args.serial:
+        clash = [k for k in ("--workers", "--scheduler", "--chunk-size") if given[k]]
+        if clash:
+            raise ConfigError(
+                f"--serial runs one run at a time in this process, so {' and '.join(clash)} "
+                f"would be ignored; drop {' and '.join(clash)} or drop --serial."
+            )
+    if given["--scheduler"] and given["--workers"]:
+        raise ConfigError(
+            "--workers sets the size of the local process pool, which --scheduler does not "
+            "use (the Dask cluster has its own workers); drop --workers or drop --scheduler."
+        )
 
 
 def _print_summary(outcome) -> None:

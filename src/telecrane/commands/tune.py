@@ -94,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
     if "seed" in over and over["seed"] < 0:
         raise ConfigError(f"--seed: expected an integer >= 0, got {over['seed']}.")
     spec = dataclasses.replace(spec, **over)
+    _check_method_options(spec, over)
 
     res = tune(
         spec.problem,
@@ -134,6 +135,34 @@ def run(args: argparse.Namespace) -> int:
             print(f"  note: {note}")
         print(f"  wrote {', '.join(OUTPUT_FILES)} to {out}")
     return 0
+
+
+def _check_method_options(spec, over: dict) -> None:
+    """Refuse a method-specific option (from the file or the command line) the method ignores.
+
+    The spec file was checked on its own (:func:`telecrane.tuning.parse_tuning_spec`); this
+    catches the combinations a ``--method``, ``--seed`` or ``--workers`` override creates, and
+    says where each side came from.
+    """
+    from telecrane.errors import ConfigError
+
+    def origin(key: str) -> str:
+        return f"--{key} {over[key]}" if key in over else f"[tune].{key} = {getattr(spec, key)!r}"
+
+    clash = []
+    if spec.popsize is not None and spec.method != "differential_evolution":
+        clash.append(("popsize", "'differential_evolution'"))
+    if spec.method == "nelder-mead" and spec.seed != 0:
+        clash.append(("seed", "'differential_evolution', 'random'"))
+    if spec.method == "nelder-mead" and spec.workers != 1:
+        clash.append(("workers", "'differential_evolution', 'random'"))
+    if clash:
+        key, methods = clash[0]
+        raise ConfigError(
+            f"{origin(key)} applies to method(s) {methods} only, but the method is "
+            f"{origin('method')}, which would ignore it. Remove the option (from the spec file "
+            "or the command line) or choose a method that uses it."
+        )
 
 
 def _json_default(v):

@@ -28,7 +28,7 @@ def _check(cls: str, name: str, value: float, ok: bool, constraint: str) -> None
     if not ok:
         raise ConfigError(
             f"{cls}.{name}: expected {constraint}, got {value!r}; "
-            f"pass a value with {constraint} (see the field's docstring for its unit)."
+            f"give {name} as {constraint}, in the SI unit of the field's docstring."
         )
 
 

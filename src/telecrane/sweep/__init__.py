@@ -28,7 +28,14 @@ import pandas as pd
 
 from telecrane.errors import ConfigError
 from telecrane.sweep import analysis
-from telecrane.sweep.engine import Task, base_configs, build_tasks, execute_chunk, iter_results
+from telecrane.sweep.engine import (
+    Task,
+    base_configs,
+    build_tasks,
+    check_executor,
+    execute_chunk,
+    iter_results,
+)
 from telecrane.sweep.spec import (
     DESIGNS,
     DISTRIBUTIONS,
@@ -168,7 +175,8 @@ def run_sweep(
     executor : {"process", "serial", "dask"}
         Local process pool (default), this process, or Dask (implied by ``scheduler``).
     workers : int, optional
-        Process-pool size; default all cores.
+        Process-pool size; default all cores. Only with ``executor="process"``: given with
+        ``"serial"`` or a scheduler it is a ConfigError (it would be ignored).
     chunk_size : int, optional
         Runs per submitted task; default the number of controllers (one draw per task).
     scheduler : str or distributed.Client, optional
@@ -186,6 +194,7 @@ def run_sweep(
     -------
     SweepOutcome
     """
+    check_executor(executor, workers, scheduler)  # before anything is written
     if not isinstance(spec, SweepSpec):
         spec = load_spec(spec)
     bases = base_configs(spec)
@@ -253,6 +262,14 @@ class _null:
 
 
 def _write_draws(store: SweepStore, spec: SweepSpec) -> None:
+    """Write ``draws.parquet``: ``draw, seed`` and the *drawn number* of each quantity.
+
+    The quantity columns hold :meth:`SweepSpec.samples`, i.e. the numbers before the
+    quantity's scale is applied: for ``scale = "relative"`` the relative change (``plant.kp =
+    0.25`` is +25 %), for ``"factor"`` the factor. ``results.parquet`` (:func:`consolidate`)
+    uses the same column names for the *value the run used* (``nominal * (1 + draw)``,
+    ``nominal * draw``, in SI units); docs/sweeps.md says so too.
+    """
     path = store.out / "draws.parquet"
     if path.exists():
         return
@@ -268,7 +285,9 @@ def consolidate(
     """Build the tidy table (task order: by draw, then controller) from the run records.
 
     Returns ``(table, input columns, metric columns)``. Metrics are the specification's list,
-    or every numeric output seen in any record, in order of first appearance.
+    or every numeric output seen in any record, in order of first appearance. The input
+    columns (named by path) hold the value each run used, after scaling (in SI units); the
+    same names in ``draws.parquet`` hold the drawn numbers before scaling (:func:`_write_draws`).
     """
     if spec.metrics is not None:
         metrics = list(spec.metrics)

@@ -27,6 +27,8 @@ import pandas as pd
 __all__ = [
     "failure_rates",
     "first_order_index",
+    "metric_label",
+    "metric_unit",
     "paired_comparison",
     "plot_distributions",
     "plot_failure_rates",
@@ -263,6 +265,53 @@ def paired_comparison(df: pd.DataFrame, metrics: Sequence[str]) -> pd.DataFrame:
 
 
 # ------------------------------------------------------------------------------ figures
+def metric_unit(name: str) -> str | None:
+    """Unit of a metric column of ``run_case`` (``"ess_psi"`` -> ``"deg"``), None if unknown.
+
+    Taken from :mod:`telecrane.metrics`: ``metrics._unit`` for the output metrics ``Mp, ts,
+    ess, IAE`` (and the alias ``iae``) of ``psi, q, s, theta`` (angles in deg, lengths in m,
+    ``Mp`` in % except theta's peak in deg), and the input units of
+    :data:`telecrane.crane.model.INPUT_UNITS` for ``peak, effort`` (per second for
+    ``chattering``) of ``Mh, Fl, Fe``, as in :func:`telecrane.metrics.input_metrics`. A column
+    of another runner has no known unit.
+    """
+    from telecrane import metrics as tm
+    from telecrane.crane.model import INPUT_NAMES, INPUT_UNITS
+    from telecrane.results import OUTPUT_NAMES
+
+    metric, sep, sig = name.partition("_")
+    if not sep:
+        return None
+    if metric == "iae":
+        metric = "IAE"
+    if metric in tm.OUTPUT_METRICS and sig in OUTPUT_NAMES:
+        return tm._unit(sig, metric)
+    if sig in INPUT_NAMES and metric in ("peak", "effort", "chattering"):
+        unit = dict(zip(INPUT_NAMES, INPUT_UNITS, strict=True))[sig]
+        return f"{unit}/s" if metric == "chattering" else unit
+    return None
+
+
+def metric_label(name: str) -> str:
+    """Axis label of a metric column: its name and unit, e.g. ``"ess_psi [deg]"``."""
+    unit = metric_unit(name)
+    return name if unit is None else f"{name} [{unit}]"
+
+
+def _annotate_empty(ax, x: float, text: str) -> None:
+    """A visible note at data x, mid-height of the axes (an empty group is not a blank)."""
+    ax.text(
+        x,
+        0.5,
+        text,
+        transform=ax.get_xaxis_transform(),
+        ha="center",
+        va="center",
+        fontsize=7,
+        color="C3",
+    )
+
+
 def _plt():
     import matplotlib
 
@@ -290,15 +339,20 @@ def plot_distributions(df: pd.DataFrame, metrics: Sequence[str], path: str | Pat
     rng = np.random.default_rng(0)  # jitter of the points only
     for ax, m in zip(axes.flat, metrics, strict=False):
         data = []
+        n_ok = []
         n_inf = 0
         for c in ctrls:
             v = _ok(df[df["controller"] == c])[m].to_numpy(dtype=float)
+            n_ok.append(len(v))
             n_inf += int(np.isinf(v).sum())
             data.append(v[np.isfinite(v)])
         ax.boxplot(data, tick_labels=ctrls, showfliers=False)
         for j, v in enumerate(data):
             ax.plot(1 + j + rng.uniform(-0.15, 0.15, len(v)), v, ".", ms=3, alpha=0.5)
+            if not len(v):
+                _annotate_empty(ax, 1 + j, "0 ok runs" if n_ok[j] == 0 else "no finite value")
         ax.set_title(m + (f"  (+{n_inf} inf, not drawn)" if n_inf else ""), fontsize=9)
+        ax.set_ylabel(metric_label(m), fontsize=8)
         allv = np.concatenate([v for v in data if len(v)]) if any(len(v) for v in data) else []
         if len(allv) and np.all(allv > 0) and allv.max() / allv.min() > 100:
             ax.set_yscale("log")
@@ -357,6 +411,17 @@ def plot_worst_cases(df: pd.DataFrame, metrics: Sequence[str], path: str | Path)
             fin = np.isfinite(v)
             v, d = v[fin], d[fin]
             if not len(v):
+                # no curve to draw: say so in the legend and on the axes
+                why = "0 ok runs" if len(sub) == 0 else "no finite value"
+                ax.plot([], [], color=f"C{j}", label=f"{c}: {why}")
+                ax.text(
+                    0.03,
+                    0.06 + 0.1 * j,
+                    f"{c}: {why}",
+                    transform=ax.transAxes,
+                    fontsize=7,
+                    color=f"C{j}",
+                )
                 continue
             order = np.argsort(v)
             v, d = v[order], d[order]
@@ -369,6 +434,7 @@ def plot_worst_cases(df: pd.DataFrame, metrics: Sequence[str], path: str | Path)
         if drawn and min(drawn) > 0 and max(drawn) / min(drawn) > 100:
             ax.set_xscale("log")
         ax.set_title(m + (f"  (+{n_inf} inf)" if n_inf else ""), fontsize=9)
+        ax.set_xlabel(f"v: {metric_label(m)}", fontsize=7)
         ax.set_ylabel("P(metric >= v)", fontsize=7)
         ax.tick_params(labelsize=7)
     for ax in list(axes.flat)[len(metrics) :]:

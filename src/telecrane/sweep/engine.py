@@ -43,6 +43,7 @@ __all__ = [
     "Task",
     "base_configs",
     "build_tasks",
+    "check_executor",
     "execute_chunk",
     "iter_results",
     "resolve_runner",
@@ -276,6 +277,32 @@ def _warm(runner: str) -> None:
     _runner(runner)
 
 
+def check_executor(executor: str, workers: int | None = None, scheduler: Any = None) -> str:
+    """Validate the executor options and return the executor (``scheduler`` implies dask).
+
+    Raises
+    ------
+    ConfigError
+        An unknown executor, ``scheduler`` with ``executor="serial"``, or ``workers`` with any
+        executor but ``"process"`` (the pool size would be ignored).
+    """
+    if executor not in ("serial", "process", "dask"):
+        raise ConfigError(f"executor: expected 'serial', 'process' or 'dask', got {executor!r}.")
+    if scheduler is not None:
+        if executor == "serial":
+            raise ConfigError(
+                "scheduler: a Dask scheduler was given with executor='serial'; drop one of them."
+            )
+        executor = "dask"
+    if workers is not None and executor != "process":
+        raise ConfigError(
+            f"workers: the process-pool size is only used by executor='process', got "
+            f"workers={workers} with executor={executor!r} (it would be ignored). Drop workers "
+            "or use executor='process'."
+        )
+    return executor
+
+
 def iter_results(
     runner: str,
     tasks: Sequence[Task],
@@ -296,7 +323,8 @@ def iter_results(
     executor : {"serial", "process", "dask"}
         Where the runs execute; ``scheduler`` given implies ``"dask"``.
     workers : int, optional
-        Process-pool size (default: all cores).
+        Process-pool size (default: all cores); only with ``executor="process"`` (an error
+        otherwise, rather than ignored).
     chunk_size : int
         Runs per submitted task (amortises scheduling; a killed chunk loses at most this many).
     scheduler : str or distributed.Client, optional
@@ -304,10 +332,7 @@ def iter_results(
     """
     if chunk_size < 1:
         raise ConfigError(f"chunk_size: expected a positive integer, got {chunk_size}.")
-    if scheduler is not None:
-        executor = "dask"
-    if executor not in ("serial", "process", "dask"):
-        raise ConfigError(f"executor: expected 'serial', 'process' or 'dask', got {executor!r}.")
+    executor = check_executor(executor, workers, scheduler)
     if not tasks:
         return
     chunks = _chunks(tasks, chunk_size)

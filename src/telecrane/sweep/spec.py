@@ -67,6 +67,7 @@ __all__ = [
     "leaf_paths",
     "load_spec",
     "parse_spec",
+    "run_case_metrics",
 ]
 
 #: Sampling designs of the unit hypercube. ``random``: independent uniforms
@@ -104,6 +105,53 @@ RESERVED_COLUMNS = (
     "t_fail",
     "wall_time",
 )
+
+
+def run_case_metrics() -> tuple[str, ...]:
+    """The metric names :func:`telecrane.simulate.run_case` returns, in its order.
+
+    Derived from the code, not copied: ``run_case`` returns :func:`telecrane.metrics.summary`
+    of the run plus the table columns ``status, message, t_fail, wall_time, seed``
+    (:data:`RESERVED_COLUMNS`, not metrics). ``summary`` gives every key (NaN-valued) for a
+    diverged run, so the keys are read from the summary of a one-sample diverged result.
+    """
+    global _RUN_CASE_METRICS
+    if _RUN_CASE_METRICS is None:
+        from telecrane.metrics import summary
+        from telecrane.results import SimulationResult
+
+        failed = SimulationResult(
+            t=np.zeros(1),
+            x=np.zeros((1, 10)),
+            u=np.zeros((1, 3)),
+            ref=np.zeros(5),
+            e=np.zeros((1, 3)),
+            Lhat=np.zeros((1, 3)),
+            status="diverged",
+        )
+        _RUN_CASE_METRICS = tuple(k for k in summary(failed) if k not in RESERVED_COLUMNS)
+    return _RUN_CASE_METRICS
+
+
+_RUN_CASE_METRICS: tuple[str, ...] | None = None
+
+
+def _check_metric_names(metrics: Sequence[str]) -> None:
+    """Unknown metric names of the default runner are an error before any run."""
+    valid = run_case_metrics()
+    unknown = [m for m in metrics if m not in valid]
+    if not unknown:
+        return
+    hints = []
+    for m in unknown:
+        close = difflib.get_close_matches(m, valid, n=3, cutoff=0.6)
+        if close:
+            hints.append(f"{m!r}: did you mean {close}?")
+    hint = (" " + " ".join(hints)) if hints else ""
+    raise ConfigError(
+        f"sweep.metrics: unknown metric name(s) {unknown}; {_DEFAULT_RUNNER} returns "
+        f"{', '.join(valid)}.{hint} Fix the list (or omit it to keep every metric)."
+    )
 
 
 def _err(where: str, expected: str, got: Any, fix: str) -> ConfigError:
@@ -577,6 +625,10 @@ def parse_spec(data: Mapping[str, Any]) -> SweepSpec:
     runner = sw.get("runner", _DEFAULT_RUNNER)
     if not isinstance(runner, str) or runner.count(":") != 1:
         raise _err("sweep.runner", "'module:function'", runner, f"Default: {_DEFAULT_RUNNER!r}.")
+    if metrics is not None and runner == _DEFAULT_RUNNER:
+        # Known before any run for the default runner; another runner's outputs are checked
+        # on its first successful run (telecrane.sweep._check_metrics).
+        _check_metric_names(metrics)
     name = sw.get("name", "sweep")
     if not isinstance(name, str):
         raise _err("sweep.name", "a string", name, "Quote the name.")
