@@ -42,6 +42,7 @@ from telecrane.controllers.base import (
 )
 from telecrane.controllers.nfoc import (
     FOLawConfig,
+    _fo_core_numpy,
     _law_arrays,
     _n_max,
     _sliding_numpy,
@@ -227,20 +228,10 @@ class FOC(Controller):
     def step(self, state: FOCState, k: int, t: float, x: Any):
         """Return ``(new_state, u (3,), info (6,) = [e, -H])``; pure."""
         ctx = state.ctx
-        cfg = ctx.cfg
         check_k(state.k, k)
         x = validate_x(x)
         q, dq = x[:5], x[5:]
-        f = q - ctx.la.qd
-        if cfg.alpha == 1.0:
-            da, da_state = dq.copy(), state.da
-        else:
-            da_state, da = ctx.da_stream.step(state.da, f)
-        e, v = _sliding_numpy(cfg, ctx.la, np.asarray(da, dtype=float), f)
-        if cfg.alpha == 1.0:
-            w, outer_state = v, state.outer
-        else:
-            outer_state, w = ctx.outer.step(state.outer, v)
+        _, e, w, da_state, outer_state = _fo_core_numpy(ctx, state, q, dq)
         u, mH = _foc_u(ctx, float(t), x, w)
         return FOCState(ctx, state.k + 1, da_state, outer_state), u, np.concatenate([e, mH])
 

@@ -281,6 +281,26 @@ def _sliding_numpy(cfg: FOLawConfig, la: _LawArrays, da: np.ndarray, f: np.ndarr
     return e, v
 
 
+def _fo_core_numpy(ctx: Any, state: Any, q: np.ndarray, dq: np.ndarray):
+    """NumPy twin of :func:`fo_core_nb`, shared by NFOC and the FOC oracle; pure.
+
+    Returns ``(f, e, w, da_state, outer_state)``: errors f = q - qd, the sliding variable e
+    (25), w = D^{2(1-alpha)} v of the bracket v, and the advanced stream states.
+    """
+    cfg = ctx.cfg
+    f = q - ctx.la.qd
+    if cfg.alpha == 1.0:
+        da, da_state = dq.copy(), state.da
+    else:
+        da_state, da = ctx.da_stream.step(state.da, f)
+    e, v = _sliding_numpy(cfg, ctx.la, np.asarray(da, dtype=float), f)
+    if cfg.alpha == 1.0:
+        w, outer_state = v, state.outer
+    else:
+        outer_state, w = ctx.outer.step(state.outer, v)
+    return f, e, w, da_state, outer_state
+
+
 def rbf(z: np.ndarray, centres: np.ndarray, widths: np.ndarray) -> np.ndarray:
     """The RBF vector g(z) of eq. (48), shape (n,): ``exp(-sum_i (z_i - c_j)^2 / (2 b_j^2))``."""
     z = np.asarray(z, dtype=float)
@@ -429,16 +449,7 @@ class NFOC(Controller):
         q, dq = x[:5], x[5:]
         red = ctx.model.reduced(q, dq)
         Meq = np.asarray(red.Meq, dtype=float)
-        f = q - ctx.la.qd
-        if cfg.alpha == 1.0:
-            da, da_state = dq.copy(), state.da
-        else:
-            da_state, da = ctx.da_stream.step(state.da, f)
-        e, v = _sliding_numpy(cfg, ctx.la, np.asarray(da, dtype=float), f)
-        if cfg.alpha == 1.0:
-            w, outer_state = v, state.outer
-        else:
-            outer_state, w = ctx.outer.step(state.outer, v)
+        f, e, w, da_state, outer_state = _fo_core_numpy(ctx, state, q, dq)
         if cfg.use_estimator:
             g = rbf(f, ctx.centres, ctx.widths)
             Y = np.outer(g, np.linalg.solve(Meq, e))
