@@ -306,6 +306,23 @@ def figure_lhat(runs: Mapping[str, Any], title: str = "Estimator output $\\hat L
     return fig
 
 
+def _finish_panel(ax, legend: bool) -> None:
+    """Time axis label, grid and (on the first panel) the legend of a grid panel."""
+    ax.set_xlabel("time t [s]")
+    ax.grid(alpha=0.3)
+    if legend:
+        ax.legend(fontsize=8, loc="best")
+
+
+def _finish_grid(fig, flat, n: int, title: str | None):
+    """Hide the unused panels of a grid figure and set its title; return the figure."""
+    for ax in flat[n:]:
+        ax.set_visible(False)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
 def figure_outputs_grid(
     runs: Mapping[str, Any],
     names: Sequence[str] = ("phi", "psi", "q", "s", "theta"),
@@ -329,15 +346,8 @@ def figure_outputs_grid(
             _plot(ax, r.t, _signal(r, name) * k, label=_label(r, lab), **kw)
         _plot_target(ax, list(runs.values()), name, k)
         ax.set_ylabel(label)
-        ax.set_xlabel("time t [s]")
-        ax.grid(alpha=0.3)
-        if j == 0:
-            ax.legend(fontsize=8, loc="best")
-    for ax in flat[n:]:
-        ax.set_visible(False)
-    if title:
-        fig.suptitle(title)
-    return fig
+        _finish_panel(ax, legend=j == 0)
+    return _finish_grid(fig, flat, n, title)
 
 
 def figure_deviation_overlay(
@@ -373,15 +383,8 @@ def figure_deviation_overlay(
             )
         unit = label.split("[")[-1].rstrip("]")
         ax.set_ylabel(f"$\\Delta$ {label.split('[')[0].strip()} [{unit}]")
-        ax.set_xlabel("time t [s]")
-        ax.grid(alpha=0.3)
-        if j == 0:
-            ax.legend(fontsize=8, loc="best")
-    for ax in flat[n:]:
-        ax.set_visible(False)
-    if title:
-        fig.suptitle(title)
-    return fig
+        _finish_panel(ax, legend=j == 0)
+    return _finish_grid(fig, flat, n, title)
 
 
 def save_figure(
