@@ -4,6 +4,7 @@
 name               controller
 =================  ===================================================================
 ``nfoc``           :class:`NFOC`: neural fractional-order robust adaptive control (43)-(48)
+``nfoc-robust``    :class:`NFOCRobust`: ours, the same law with an estimator that works
 ``foc``            :class:`FOC`: robust FOC core (24) with the exact lumped term (oracle)
 ``smc``            :class:`SMC`: extended sliding-mode control (60)-(61), working sign
 ``pid``            :class:`PID`: PID (59) as printed (linearly unstable)
@@ -30,6 +31,7 @@ from telecrane.controllers.base import (
 from telecrane.controllers.foc import FOC, FOCConfig
 from telecrane.controllers.limits import ActuatorLimits, LimitedController, with_limits
 from telecrane.controllers.nfoc import NFOC, NFOCConfig, rbf
+from telecrane.controllers.nfoc_robust import NFOCRobust, NFOCRobustConfig
 from telecrane.controllers.pid import (
     PID,
     PIDConfig,
@@ -41,8 +43,10 @@ from telecrane.controllers.registry import (
     CONTROLLERS,
     config_from_dict,
     controller_from_config,
+    controller_names,
     make_config,
     make_controller,
+    register_controller,
 )
 from telecrane.controllers.smc import SMC, SMCConfig
 from telecrane.controllers.switching import (
@@ -58,6 +62,8 @@ __all__ = [
     "FOC",
     "INFO_FIELDS",
     "NFOC",
+    "NFOCRobust",
+    "NFOCRobustConfig",
     "PID",
     "SMC",
     "SWITCHING",
@@ -76,11 +82,13 @@ __all__ = [
     "config_from_dict",
     "config_to_dict",
     "controller_from_config",
+    "controller_names",
     "highpass_power",
     "make_config",
     "make_controller",
     "rbf",
     "reduced_linearization",
+    "register_controller",
     "switch",
     "total_variation_rate",
     "with_limits",

@@ -586,7 +586,8 @@ def fo_core_nb(params, state, q, dq, f, da, e, v, w3, Meq, Lnom, Jua) -> None:
     """The part of the laws (24) and (43) that NFOC and the FOC oracle share, in place.
 
     Nominal reduced dynamics (Meq, L_nom, Jua) at (q, dq); errors f = q - qd; D^alpha f
-    (measured rates at alpha = 1, streaming Caputo otherwise); the sliding variable e (25) and
+    (measured rates at alpha = 1, streaming Caputo otherwise; ``flags[5] == 1``, used by
+    ``nfoc-robust``, takes it as I^{1-alpha} of the measured rates); the sliding variable e (25) and
     the bracket v; w = D^{2(1-alpha)} v (identity at alpha = 1, Riemann-Liouville otherwise,
     spec item 17). ``params``/``state`` are either law's compiled NamedTuples.
     """
@@ -597,6 +598,9 @@ def fo_core_nb(params, state, q, dq, f, da, e, v, w3, Meq, Lnom, Jua) -> None:
     if alpha_one:
         for i in range(5):
             da[i] = dq[i]
+    elif params.flags.shape[0] > 5 and params.flags[5] == 1:
+        # Caputo from the measured rates: D^alpha f = I^{1-alpha} f' (da_p is I^{1-alpha})
+        stream_step_nb(params.da_p, state.da_s, dq, da)
     else:
         stream_step_nb(params.da_p, state.da_s, f, da)
     sliding_nb(params, f, da, e, v)

@@ -7,25 +7,62 @@ from typing import Any
 
 from telecrane.controllers.foc import FOC, FOCConfig
 from telecrane.controllers.nfoc import NFOC, NFOCConfig
+from telecrane.controllers.nfoc_robust import NFOCRobust, NFOCRobustConfig
 from telecrane.controllers.pid import PID, PIDConfig, StabilisedPID, StabilisedPIDConfig
 from telecrane.controllers.smc import SMC, SMCConfig
 from telecrane.errors import ConfigError
 
 _REGISTRY: dict[str, tuple[type, type]] = {
     "nfoc": (NFOC, NFOCConfig),
+    "nfoc-robust": (NFOCRobust, NFOCRobustConfig),
     "foc": (FOC, FOCConfig),
     "smc": (SMC, SMCConfig),
     "pid": (PID, PIDConfig),
     "pid-stabilised": (StabilisedPID, StabilisedPIDConfig),
 }
 
-#: Names accepted by :func:`make_controller`.
+#: Names accepted by :func:`make_controller` (the built-in ones; see :func:`controller_names`).
 CONTROLLERS: tuple[str, ...] = tuple(_REGISTRY)
+
+
+def controller_names() -> tuple[str, ...]:
+    """Every registered controller name, the built-in ones first."""
+    return tuple(_REGISTRY)
+
+
+def register_controller(name: str, controller_class: type, config_class: type) -> None:
+    """Make a user-defined controller known by ``name`` everywhere a controller name is used.
+
+    ``controller_class`` follows the contract of :class:`telecrane.controllers.Controller`
+    (``compile`` at least; ``init``/``step`` for the NumPy engine) and ``config_class`` is its
+    frozen configuration dataclass with a class attribute ``name`` equal to ``name``.
+
+    Raises
+    ------
+    ConfigError
+        If ``name`` is taken or the classes do not fit the contract.
+    """
+    if not isinstance(name, str) or not name or name in _REGISTRY:
+        raise ConfigError(
+            f"register_controller: expected a new, non-empty name, got {name!r} (taken: "
+            f"{list(_REGISTRY)})."
+        )
+    if not dataclasses.is_dataclass(config_class) or getattr(config_class, "name", None) != name:
+        raise ConfigError(
+            f"register_controller({name!r}): config_class must be a dataclass whose class "
+            f"attribute 'name' is {name!r}, got {config_class!r}."
+        )
+    if not callable(getattr(controller_class, "compile", None)):
+        raise ConfigError(
+            f"register_controller({name!r}): controller_class must implement compile(model, ref, "
+            f"x0, Ts, n_steps), got {controller_class!r}."
+        )
+    _REGISTRY[name] = (controller_class, config_class)
 
 
 def _lookup(name: Any) -> tuple[type, type]:
     if not isinstance(name, str) or name not in _REGISTRY:
-        raise ConfigError(f"unknown controller {name!r}: expected one of {list(CONTROLLERS)}.")
+        raise ConfigError(f"unknown controller {name!r}: expected one of {list(_REGISTRY)}.")
     return _REGISTRY[name]
 
 
