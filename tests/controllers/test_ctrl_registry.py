@@ -15,6 +15,7 @@ from telecrane.controllers import (
     PID,
     SMC,
     NFOCConfig,
+    NFOCRobust,
     SMCConfig,
     StabilisedPID,
     config_from_dict,
@@ -26,8 +27,8 @@ from telecrane.errors import ConfigError
 
 
 def test_registry_names_and_types():
-    assert CONTROLLERS == ("nfoc", "foc", "smc", "pid", "pid-stabilised")
-    kinds = [NFOC, FOC, SMC, PID, StabilisedPID]
+    assert CONTROLLERS == ("nfoc", "nfoc-robust", "foc", "smc", "pid", "pid-stabilised")
+    kinds = [NFOC, NFOCRobust, FOC, SMC, PID, StabilisedPID]
     for name, cls in zip(CONTROLLERS, kinds):
         c = make_controller(name)
         assert type(c) is cls and c.name == name and c.config.name == name

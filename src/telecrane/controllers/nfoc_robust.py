@@ -78,9 +78,7 @@ def _grid(cls: str, value: Any) -> tuple[int, int]:
         )
     n_psi, n_q = int(value[0]), int(value[1])
     if (n_psi == 0) != (n_q == 0):
-        raise ConfigError(
-            f"{cls}.rbf_grid: both counts must be 0 or both > 0, got {[n_psi, n_q]}."
-        )
+        raise ConfigError(f"{cls}.rbf_grid: both counts must be 0 or both > 0, got {[n_psi, n_q]}.")
     return n_psi, n_q
 
 
@@ -125,7 +123,7 @@ class NFOCRobustConfig(FOLawConfig):
     """Add the nominal lumped term L_nom of (44) (spec item 18)."""
     use_estimator: bool = True
     """Use the estimate Lhat; False sets Lhat = 0 and runs no observer."""
-    observer_bandwidth: tuple[float, ...] = (60.0, 60.0, 60.0)
+    observer_bandwidth: tuple[float, ...] = (60.0, 60.0, 150.0)
     """omega (3,): bandwidth of the mismatch estimate per actuated channel (rad/s);
     L1 = 2 omega, Gamma = omega^2 (critically damped bias node)."""
     bias: bool = True
@@ -161,7 +159,9 @@ class NFOCRobustConfig(FOLawConfig):
         set_field(self, "bias", check_bool(cls, "bias", self.bias))
         check_choice(cls, "derivative_from", self.derivative_from, ("rates", "positions"))
         set_field(self, "rate_nodes", check_bool(cls, "rate_nodes", self.rate_nodes))
-        set_field(self, "rate_scale", as_vector(cls, "rate_scale", self.rate_scale, 3, positive=True))
+        set_field(
+            self, "rate_scale", as_vector(cls, "rate_scale", self.rate_scale, 3, positive=True)
+        )
         set_field(
             self,
             "observer_bandwidth",
