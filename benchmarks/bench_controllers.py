@@ -98,6 +98,9 @@ def main() -> None:
         ("nfoc a=0.95 fast", make_controller("nfoc", alpha=0.95), args.n),
         ("nfoc a=1", make_controller("nfoc", alpha=1.0), args.n),
         ("nfoc a=0.9 exact", make_controller("nfoc", alpha=0.9, history="exact"), args.n_exact),
+        ("nfoc-robust a=0.9", make_controller("nfoc-robust", alpha=0.9), args.n),
+        ("nfoc-robust a=0.95", make_controller("nfoc-robust", alpha=0.95), args.n),
+        ("nfoc-robust a=1", make_controller("nfoc-robust", alpha=1.0), args.n),
         ("foc a=0.9 fast", make_controller("foc", alpha=0.9), args.n),
         ("smc", make_controller("smc"), args.n),
         ("pid", make_controller("pid"), args.n),
@@ -111,11 +114,16 @@ def main() -> None:
     print(f"numba {numba.__version__}; loop overhead {overhead * 1e6:.3f} us/sample (included)")
     print(f"{'controller':22s} {'samples':>8s} {'compiled us':>12s} {'numpy us':>10s} "
           f"{'numpy/compiled':>15s}")  # fmt: skip
+    compiled = {}
     for name, ctrl, n in cases:
         tc = _time_compiled(ctrl, model, ref, x0, X[:n])
         tn = _time_numpy(ctrl, model, ref, x0, X[: args.n_numpy])
+        compiled[name] = tc
         print(f"{name:22s} {n:8d} {tc * 1e6:12.3f} {tn * 1e6:10.1f} {tn / tc:15.1f}")
-    print("target: nfoc a=0.9 fast under 20 us/sample (aim ~5 us)")
+    print("(nfoc-robust's Python step copies the state and calls the compiled kernel)")
+    ratio = compiled["nfoc-robust a=0.9"] / compiled["nfoc a=0.9 fast"]
+    print(f"nfoc-robust / printed nfoc at alpha = 0.9, same run: {ratio:.2f}")
+    print("targets: nfoc a=0.9 fast under 20 us/sample (aim ~5 us); nfoc-robust a=0.9 <= 10 us")
 
 
 if __name__ == "__main__":

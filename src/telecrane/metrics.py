@@ -193,16 +193,16 @@ def max_deviation(t, y, y_ref, t_from: float) -> float:
     return float(np.max(np.abs(y[:n][sel] - y_ref[:n][sel])))
 
 
-def chattering_index(t, u) -> np.ndarray:
-    """Total variation of each input per second, ``sum_k |u_{k+1} - u_k| / (t_n - t_0)``.
+def chattering_index(t, u, method: str = "tv", cutoff: float = 10.0) -> np.ndarray:
+    """Chattering of each input: by default the total variation per second,
+    ``sum_k |u_{k+1} - u_k| / (t_n - t_0)`` (:func:`telecrane.signals.chattering_index`).
 
     ``u`` has shape (n, m); returns shape (m,). A constant input gives 0; a square wave of
-    amplitude ``A`` switching ``f`` times per second gives ``2 A f``. This is the controllers'
-    measure (:func:`telecrane.controllers.switching.chattering_index`, ``method="tv"``).
+    amplitude ``A`` switching ``f`` times per second gives ``2 A f``.
     """
-    from telecrane.controllers.switching import chattering_index as _chattering
+    from telecrane.signals import chattering_index as _chattering
 
-    return np.asarray(_chattering(t, u, method="tv"), dtype=float)
+    return np.asarray(_chattering(t, u, method=method, cutoff=cutoff), dtype=float)
 
 
 def _target(res: SimulationResult, name: str) -> float:

@@ -1,0 +1,93 @@
+"""The import rules of docs/architecture.md, enforced on the source tree.
+
+Every ``import telecrane...`` / ``from telecrane... import`` of every module is read with
+:mod:`ast` (imports inside functions included), so a lazy import cannot hide a dependency.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+
+
+def _imports() -> dict[str, set[str]]:
+    graph: dict[str, set[str]] = {}
+    for f in sorted((SRC / "telecrane").rglob("*.py")):
+        parts = f.relative_to(SRC).with_suffix("").parts
+        mod = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        tree = ast.parse(f.read_text(encoding="utf-8"), filename=str(f))
+        deps: set[str] = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                if node.module.split(".")[0] == "telecrane":
+                    deps.add(node.module)
+            elif isinstance(node, ast.ImportFrom) and node.level > 0:
+                base = mod.split(".")[
+                    : len(mod.split(".")) - node.level + (parts[-1] == "__init__")
+                ]
+                deps.add(".".join([*base, node.module] if node.module else base))
+            elif isinstance(node, ast.Import):
+                deps.update(a.name for a in node.names if a.name.split(".")[0] == "telecrane")
+        graph[mod] = deps
+    return graph
+
+
+GRAPH = _imports()
+
+
+def _within(name: str, packages: tuple[str, ...]) -> bool:
+    return any(name == p or name.startswith(p + ".") for p in packages)
+
+
+#: package -> the telecrane packages its modules may import (itself always allowed)
+ALLOWED = {
+    "telecrane.fractional": ("telecrane.errors",),
+    "telecrane.crane": ("telecrane.errors",),
+    "telecrane.signals": ("telecrane.errors",),
+    "telecrane.controllers": (
+        "telecrane.errors",
+        "telecrane.crane",
+        "telecrane.fractional",
+        "telecrane.disturbances",  # the FOC oracle is handed the true disturbances
+        "telecrane.signals",
+    ),
+}
+
+
+@pytest.mark.parametrize("package", sorted(ALLOWED))
+def test_layer_imports(package):
+    bad = {
+        (mod, dep)
+        for mod, deps in GRAPH.items()
+        if _within(mod, (package,))
+        for dep in deps
+        if not _within(dep, (package, *ALLOWED[package]))
+    }
+    assert not bad, f"{package} may import only {ALLOWED[package]}; found {sorted(bad)}"
+
+
+def test_metrics_reads_results_and_knows_no_controller():
+    deps = GRAPH["telecrane.metrics"]
+    assert not any(_within(d, ("telecrane.controllers", "telecrane.simulate")) for d in deps)
+
+
+def test_one_place_where_plant_and_controllers_meet():
+    """Only the simulation driver imports both the disturbed plant and the controllers."""
+    meet = sorted(
+        mod
+        for mod, deps in GRAPH.items()
+        if any(_within(d, ("telecrane.plant",)) for d in deps)
+        and any(_within(d, ("telecrane.controllers",)) for d in deps)
+    )
+    assert all(_within(m, ("telecrane.simulate",)) for m in meet), meet
+
+
+def test_the_graph_was_read():
+    """The rules above are not vacuous: the packages exist and import something."""
+    assert len(GRAPH) > 40
+    assert "telecrane.errors" in GRAPH["telecrane.fractional.stream"]
+    assert any(d.startswith("telecrane.crane") for d in GRAPH["telecrane.controllers.nfoc"])
