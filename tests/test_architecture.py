@@ -91,3 +91,37 @@ def test_the_graph_was_read():
     assert len(GRAPH) > 40
     assert "telecrane.errors" in GRAPH["telecrane.fractional.stream"]
     assert any(d.startswith("telecrane.crane") for d in GRAPH["telecrane.controllers.nfoc"])
+
+
+#: The core modules drawn in docs/architecture.md's dependency diagram.
+CORE = (
+    "fractional", "crane", "controllers", "disturbances", "plant", "signals",
+    "simulate", "results", "metrics", "scenario", "mismatch", "robust",
+)  # fmt: skip
+
+
+def _core_edges() -> set[tuple[str, str]]:
+    edges = set()
+    for mod, deps in GRAPH.items():
+        a = mod.split(".")[1] if "." in mod else None
+        for d in deps:
+            b = d.split(".")[1] if "." in d else None
+            if a in CORE and b in CORE and a != b:
+                edges.add((a, b))
+    return edges
+
+
+def test_architecture_diagram_matches_the_imports():
+    """docs/architecture.md's diagram lists exactly the imports between the core modules."""
+    doc = (SRC.parent / "docs" / "architecture.md").read_text(encoding="utf-8")
+    start, end = "<!-- import-graph:start -->", "<!-- import-graph:end -->"
+    assert start in doc and end in doc
+    block = doc[doc.index(start) + len(start) : doc.index(end)]
+    drawn = set()
+    for line in block.splitlines():
+        if "-->" in line:
+            a, b = (p.strip() for p in line.split("-->"))
+            drawn.add((a, b))
+    code = _core_edges()
+    fresh = "\n".join(f"  {a} --> {b}" for a, b in sorted(code))
+    assert drawn == code, f"update the diagram in docs/architecture.md to:\n{fresh}"
