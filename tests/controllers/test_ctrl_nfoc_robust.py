@@ -234,3 +234,23 @@ def test_gaussian_nodes_reduce_the_fractional_tail_sensitivity():
         kl = _sim(alpha=0.9, unc={"kl": 0.05}, **kw)
         errs[grid] = abs(kl.x[-1, 1] - kl.ref[1]) / abs(base.x[-1, 1] - base.ref[1]) - 1.0
     assert 0 < errs[(3, 3)] < 0.6 * errs[(0, 0)], errs
+
+
+@pytest.mark.parametrize("alpha", [0.95, 0.9])
+def test_fractional_tail_is_the_laws_not_the_uncertaintys(alpha):
+    """At alpha < 1 the final errors are the Mittag-Leffler tail of the law; with the plant's
+    stiffness or payload wrong they stay within 10 % of the nominal plant's from the same
+    start (the true plant starts in its own equilibrium, docs/controllers.md)."""
+    from telecrane.scenario import paper_scenario
+    from telecrane.simulate import simulate
+
+    for unc in ({"kl": 0.05}, {"kl": -0.05}, CASE1):
+        scn = paper_scenario("nfoc-robust", alpha=alpha, disturbance="wind+faults", uncertainty=unc)
+        r = simulate(scn)
+        r0 = simulate(
+            paper_scenario("nfoc-robust", alpha=alpha, disturbance="wind+faults",
+                           x0=tuple(scn.resolved_x0()))
+        )  # fmt: skip
+        ess = np.abs(r.x[-1, 1:4] - r.ref[1:4])
+        ess0 = np.abs(r0.x[-1, 1:4] - r0.ref[1:4])
+        assert np.all(np.abs(ess / ess0 - 1.0) <= 0.10), (unc, ess / ess0 - 1.0)
