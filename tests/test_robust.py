@@ -122,3 +122,19 @@ def test_ranges_from_a_shipped_sweep():
     assert r["mp"] == (-0.5, 1.0) and r["bl"] == (-0.2, 0.1)
     assert r["qw_max"] == 1000.0 and r["fault_factor_max"] == 10.0
     assert "t_on" not in r and not any(k.startswith("sensor") for k in r)
+
+
+def test_results_record_the_mismatch_and_plot_it(short_runs, tmp_path):
+    """simulate() fills result.H (what Lhat estimates); it survives save/load and plots."""
+    from telecrane import plotting
+    from telecrane.results import SimulationResult
+
+    _, r = short_runs
+    assert r.H.shape == r.Lhat.shape and np.all(np.isfinite(r.H))
+    assert np.array_equal(r.H, lumped_mismatch(r))
+    back = SimulationResult.load(r.save(tmp_path / "run"))
+    assert np.array_equal(back.H, r.H)
+    assert back.units["H_q"] == "N" and back.units["H_psi"] == "N m"
+    fig = plotting.figure_lhat({"case 1": r}, show_mismatch=True)
+    assert all(len(ax.lines) == 2 for ax in fig.axes)
+    assert all(len(ax.lines) == 1 for ax in plotting.figure_lhat({"case 1": r}).axes)

@@ -3,7 +3,9 @@
 Every function reads :class:`telecrane.results.SimulationResult` objects (or anything with the
 same attributes ``t, x, u, Lhat, ref, status, t_fail``) and returns a
 :class:`matplotlib.figure.Figure` built without :mod:`matplotlib.pyplot`, so nothing depends on
-a display or a global backend. :func:`save_figure` writes PNG and SVG.
+a display or a global backend; they display in Jupyter all the same (each is a
+:class:`telecrane._figure.DisplayFigure`, with a ``_repr_png_``). :func:`save_figure` writes
+PNG and SVG.
 
 Units on the axes: angles in degrees (the drum angle phi in rad, as its target is 18.26 rad),
 lengths in m, the drum torque in kN m and the cylinder forces in kN. The wind pulse is shaded
@@ -63,9 +65,9 @@ _COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#1
 
 
 def _figure(nrows: int, ncols: int, size: tuple[float, float]):
-    from matplotlib.figure import Figure
+    from telecrane._figure import DisplayFigure
 
-    fig = Figure(figsize=size, layout="constrained")
+    fig = DisplayFigure(figsize=size, layout="constrained")
     axes = fig.subplots(nrows, ncols, squeeze=False)
     return fig, axes
 
@@ -287,16 +289,27 @@ def figure_inputs(
     return fig
 
 
-def figure_lhat(runs: Mapping[str, Any], title: str = "Estimator output $\\hat L(z)$ (46)"):
-    """The three components of the estimator output of several runs (Fig. 10 style)."""
+def figure_lhat(
+    runs: Mapping[str, Any],
+    title: str = "Estimator output $\\hat L(z)$ (46)",
+    show_mismatch: bool = False,
+):
+    """The three components of the estimator output of several runs (Fig. 10 style).
+
+    ``show_mismatch=True`` draws, dashed, the lumped mismatch ``H`` each result records
+    (:mod:`telecrane.mismatch`): what ``Lhat`` estimates.
+    """
     fig, axes = _figure(3, 1, (7.0, 7.0))
     for c in range(3):
         ax = axes[c, 0]
         _mark_events(ax, list(runs.values()))
         for i, (lab, r) in enumerate(runs.items()):
-            _plot(
-                ax, r.t, r.Lhat[:, c], color=_COLORS[i % len(_COLORS)], lw=1.0, label=_label(r, lab)
-            )
+            color = _COLORS[i % len(_COLORS)]
+            _plot(ax, r.t, r.Lhat[:, c], color=color, lw=1.0, label=_label(r, lab))
+            H = getattr(r, "H", None)
+            if show_mismatch and H is not None and np.any(np.isfinite(H[:, c])):
+                hl = f"H (what Lhat estimates), {_label(r, lab)}" if c == 0 else None
+                _plot(ax, r.t, H[:, c], color=color, lw=0.8, ls="--", alpha=0.8, label=hl)
         ax.set_ylabel(_LHAT_LABELS[c])
         ax.grid(alpha=0.3)
         ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3))

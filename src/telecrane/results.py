@@ -6,27 +6,38 @@ run (``"ok"`` or ``"diverged"``), and the fully resolved scenario that produced 
 :meth:`telecrane.scenario.Scenario.to_dict`), so that any number can be traced back to its
 configuration.
 
-Storage (:meth:`SimulationResult.save` / :meth:`SimulationResult.load`) writes, into one folder:
+Storage (:meth:`SimulationResult.save` / :meth:`SimulationResult.load`) writes one folder,
+atomically (a temporary folder beside it, then a rename: an interruption leaves the old state or
+nothing that loads):
 
-``timeseries.csv``
-    one row per control sample; columns ``t``, the ten states ``phi, psi, q, s, theta`` and their
-    rates with a ``_dot`` suffix, the inputs ``Mh, Fl, Fe``, then the controller's sliding
-    variables ``e_phi, e_psi, e_q`` and the estimator output ``Lhat_phi, Lhat_psi, Lhat_q``.
-    SI units, angles in rad; numbers are written with 17 significant digits so a round trip is
-    exact. For a person (and a spreadsheet).
 ``timeseries.parquet``
-    the same table for tools (written when pyarrow is importable; it is a dependency).
-``result.json``
-    status, message, failure time, target ``ref``, engine, mode, wall time, names and units.
+    one row per stored control sample, zstd-compressed; columns ``t``, the ten states
+    ``phi, psi, q, s, theta`` and their rates with a ``_dot`` suffix, the inputs ``Mh, Fl, Fe``,
+    then the controller's sliding variables ``e_phi, e_psi, e_q`` and the estimator output
+    ``Lhat_phi, Lhat_psi, Lhat_q``. SI units, angles in rad; the unit and a description of
+    every column are in the Parquet schema (field metadata ``unit``, ``description``, and the
+    schema metadata key ``telecrane``).
+``timeseries.csv``
+    the same table for a person, on request (``formats=("parquet", "csv")``, ``telecrane
+    simulate --csv``); 17 significant digits, so the round trip is exact.
+``timeseries.nc``
+    the :meth:`SimulationResult.to_xarray` dataset as NetCDF, on request (``"netcdf"``; needs
+    the ``netcdf`` extra, xarray).
 ``scenario.json``
     the resolved scenario dict (``Infinity`` is written for an infinite time, as Python's
     ``json`` does, so that it round-trips through :meth:`telecrane.scenario.Scenario.from_dict`).
+``result.json``
+    written last: status, message, failure time, target ``ref``, engine, mode, wall time,
+    sample count, names, units, the provenance (:func:`telecrane.provenance.provenance`) and the
+    size and SHA-256 of every other file. :meth:`SimulationResult.load` refuses a folder whose
+    files are missing, truncated or changed (:class:`ResultFileError`, a ``ConfigError``).
 """
 
 from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,18 +46,24 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from telecrane import _result_io as rio
+from telecrane._result_io import ResultFileError
 from telecrane.crane.model import INPUT_NAMES, INPUT_UNITS, STATE_NAMES, STATE_UNITS
 
 if TYPE_CHECKING:
     import pandas as pd
+    import xarray as xr
 
 __all__ = [
+    "COLUMN_DESCRIPTIONS",
+    "FORMATS",
     "INPUT_NAMES",
     "INPUT_UNITS",
     "OUTPUT_NAMES",
     "STATE_NAMES",
     "STATE_UNITS",
     "TIMESERIES_COLUMNS",
+    "ResultFileError",
     "SimulationResult",
 ]
 
@@ -55,12 +72,53 @@ __all__ = [
 E_NAMES: tuple[str, ...] = ("e_phi", "e_psi", "e_q")
 E_UNITS: tuple[str, ...] = ("rad/s^alpha", "rad/s^alpha", "m/s^alpha")
 LHAT_NAMES: tuple[str, ...] = ("Lhat_phi", "Lhat_psi", "Lhat_q")
+#: The lumped mismatch H that Lhat estimates (telecrane.mismatch), known in simulation.
+H_NAMES: tuple[str, ...] = ("H_phi", "H_psi", "H_q")
+H_UNITS: tuple[str, ...] = ("N m", "N m", "N")
 LHAT_UNITS: tuple[str, ...] = ("N m", "N m", "N")
 #: The outputs of the paper's Tables 3-4.
 OUTPUT_NAMES: tuple[str, ...] = ("psi", "q", "s", "theta")
 #: Every column of ``timeseries.csv``, in order.
-TIMESERIES_COLUMNS: tuple[str, ...] = ("t", *STATE_NAMES, *INPUT_NAMES, *E_NAMES, *LHAT_NAMES)
-_COLUMN_UNITS: tuple[str, ...] = ("s", *STATE_UNITS, *INPUT_UNITS, *E_UNITS, *LHAT_UNITS)
+TIMESERIES_COLUMNS: tuple[str, ...] = (
+    "t", *STATE_NAMES, *INPUT_NAMES, *E_NAMES, *LHAT_NAMES, *H_NAMES,
+)  # fmt: skip
+_COLUMN_UNITS: tuple[str, ...] = (
+    "s", *STATE_UNITS, *INPUT_UNITS, *E_UNITS, *LHAT_UNITS, *H_UNITS,
+)  # fmt: skip
+_Q_WORDS = (
+    ("phi", "hoisting-drum angle (> 0 winds the rope in)"),
+    ("psi", "boom luff angle above the horizontal"),
+    ("q", "boom extension (top-section travel)"),
+    ("s", "rope length from the boom tip to the payload"),
+    ("theta", "payload swing from the vertical (> 0 outward)"),
+)
+#: A description of every column (the ``long_name`` of :meth:`SimulationResult.to_xarray`).
+COLUMN_DESCRIPTIONS: Mapping[str, str] = MappingProxyType(
+    {
+        "t": "time since the start of the run",
+        **{n: w for n, w in _Q_WORDS},
+        **{f"{n}_dot": f"rate of the {w.split(' (')[0]}" for n, w in _Q_WORDS},
+        "Mh": "drum torque (held over the sample)",
+        "Fl": "luffing-cylinder force (held over the sample)",
+        "Fe": "telescopic-cylinder force (held over the sample)",
+        **{f"e_{n}": f"sliding variable e (25) of the {n} channel" for n in ("phi", "psi", "q")},
+        **{
+            f"Lhat_{n}": f"estimator output Lhat (46) of the {n} channel"
+            for n in ("phi", "psi", "q")
+        },
+        **{
+            f"H_{n}": f"lumped mismatch H of the {n} channel, what Lhat estimates "
+            f"(telecrane.mismatch; NaN when not computed)"
+            for n in ("phi", "psi", "q")
+        },
+    }
+)
+#: Files :meth:`SimulationResult.save` can write (``formats``), and their names.
+FORMATS: Mapping[str, str] = MappingProxyType(
+    {"parquet": "timeseries.parquet", "csv": "timeseries.csv", "netcdf": "timeseries.nc"}
+)
+#: The ``format`` tag of ``result.json`` (2: with sample count and checksums).
+RESULT_FORMAT = "telecrane-result/2"
 
 _STATUSES = ("ok", "diverged")
 
@@ -99,6 +157,10 @@ class SimulationResult:
         Sliding variables of the actuated channels (NaN for controllers without one).
     Lhat : ndarray, shape (n, 3)
         Estimator output (zero for controllers without an estimator).
+    H : ndarray, shape (n, 3), optional
+        The lumped mismatch ``H = Jua Ua - Meq qa_ddot - L_nom`` that ``Lhat`` estimates, from
+        the true plant at every sample (:mod:`telecrane.mismatch`; the simulator fills it; NaN
+        when not given) [N m, N m, N].
     status : str
         ``"ok"`` or ``"diverged"``.
     message : str
@@ -133,6 +195,7 @@ class SimulationResult:
     mode: str = ""
     wall_time: float = float("nan")
     setup_time: float = float("nan")
+    H: np.ndarray | None = None
 
     #: Names of the state columns of ``x``, in order.
     names: ClassVar[tuple[str, ...]] = STATE_NAMES
@@ -144,7 +207,9 @@ class SimulationResult:
     def __post_init__(self) -> None:
         self.t = np.asarray(self.t, dtype=np.float64)
         n = self.t.shape[0]
-        for name, width in (("x", 10), ("u", 3), ("e", 3), ("Lhat", 3)):
+        if self.H is None:
+            self.H = np.full((n, 3), np.nan)
+        for name, width in (("x", 10), ("u", 3), ("e", 3), ("Lhat", 3), ("H", 3)):
             arr = np.asarray(getattr(self, name), dtype=np.float64)
             if arr.shape != (n, width):
                 raise ValueError(
@@ -181,19 +246,50 @@ class SimulationResult:
             ) from None
 
     def to_frame(self) -> pd.DataFrame:
-        """The time series as a :class:`pandas.DataFrame` (columns of ``timeseries.csv``).
+        """The time series as a :class:`pandas.DataFrame` indexed by time ``t`` [s].
 
-        The units are in ``frame.attrs["units"]``.
+        Columns: those of ``timeseries.parquet`` after ``t`` (states, inputs, ``e_*``,
+        ``Lhat_*``). ``frame.attrs["units"]`` and ``frame.attrs["descriptions"]`` give the unit
+        and meaning of every column and of the index (``frame.reset_index()`` restores the
+        ``t`` column).
         """
         import pandas as pd
 
-        data = np.column_stack([self.t, self.x, self.u, self.e, self.Lhat])
-        frame = pd.DataFrame(data, columns=list(TIMESERIES_COLUMNS))
+        data = np.column_stack([self.x, self.u, self.e, self.Lhat, self.H])
+        index = pd.Index(self.t, name="t")
+        frame = pd.DataFrame(data, columns=list(TIMESERIES_COLUMNS[1:]), index=index)
         frame.attrs["units"] = dict(self.units)
+        frame.attrs["descriptions"] = dict(COLUMN_DESCRIPTIONS)
         return frame
+
+    def to_xarray(self) -> xr.Dataset:
+        """The time series as an :class:`xarray.Dataset` along the dimension ``time``.
+
+        One data variable per column (``phi``, ..., ``Lhat_q``) with CF-style ``units`` and
+        ``long_name`` attributes; the coordinate ``time`` [s]; dataset attributes ``status``,
+        ``message``, ``t_fail``, ``ref``, ``engine``, ``simulation_mode`` (the scheme), the wall
+        times and the resolved ``scenario`` as a JSON string. Needs xarray (the ``netcdf``
+        extra).
+        """
+        from telecrane._result_views import to_xarray
+
+        return to_xarray(self)
+
+    @classmethod
+    def from_xarray(cls, ds: xr.Dataset) -> SimulationResult:
+        """Rebuild a result from :meth:`to_xarray`'s dataset (e.g. a NetCDF file read back)."""
+        from telecrane._result_views import from_xarray
+
+        return from_xarray(cls, ds)
+
+    def to_netcdf(self, path: str | Path) -> Path:
+        """Write :meth:`to_xarray` to a NetCDF file (scipy's NetCDF3 writer, no C library)."""
+        self.to_xarray().to_netcdf(path, engine="scipy", format="NETCDF3_64BIT")
+        return Path(path)
 
     def _meta(self) -> dict:
         return {
+            "format": RESULT_FORMAT,
             "status": self.status,
             "message": self.message,
             "t_fail": float(self.t_fail),
@@ -203,88 +299,238 @@ class SimulationResult:
             "wall_time": float(self.wall_time),
             "setup_time": float(self.setup_time),
             "n_samples": self.n,
+            "store_every": int(self.scenario.get("store_every", 1) or 1),
             "columns": list(TIMESERIES_COLUMNS),
             "units": dict(self.units),
+            "descriptions": dict(COLUMN_DESCRIPTIONS),
         }
 
     # --------------------------------------------------------------- storage
-    def save(self, directory: str | Path, parquet: bool = True) -> Path:
-        """Write the result into ``directory`` (created if needed); return its path.
+    def save(
+        self,
+        directory: str | Path,
+        formats: tuple[str, ...] | list[str] = ("parquet",),
+        *,
+        extra_files: Mapping[str, Any] | None = None,
+        command: list[str] | str | None = None,
+    ) -> Path:
+        """Write the result into ``directory`` atomically; return its path.
 
-        Files: ``timeseries.csv`` (17 significant digits: the round trip is exact),
-        ``timeseries.parquet`` (if ``parquet``), ``result.json`` and ``scenario.json``.
-        Existing files of these names are overwritten; refusing a non-empty folder is the
-        caller's decision (the command line does it unless ``--force``).
+        Parameters
+        ----------
+        directory : path
+            The result folder (created, with its parents, if needed). Files of another result
+            in it are replaced; other files are kept. Refusing a non-empty folder is the
+            caller's decision (the command line does it unless ``--force``).
+        formats : sequence of {"parquet", "csv", "netcdf"}
+            Time-series files to write (:data:`FORMATS`); at least one of ``parquet`` and
+            ``csv`` (the ones :meth:`load` reads). Parquet (zstd) is the default; ``csv`` is
+            for a person (about 4x larger, 17 digits); ``netcdf`` needs xarray.
+        extra_files : mapping, optional
+            More files of the same folder, committed and checksummed with it: ``{name: text}``,
+            ``{name: bytes}`` or ``{name: callable(path)}`` that writes the file at ``path``
+            (e.g. the command line's ``metrics.json`` and ``scenario.toml``).
+        command : list of str or str, optional
+            The command line for the provenance (default ``sys.argv``).
+
+        Notes
+        -----
+        Everything is written into a temporary folder beside ``directory`` and committed by a
+        rename (``result.json``, holding the size and SHA-256 of every other file, comes last),
+        so an interruption leaves the old state or nothing that :meth:`load` accepts. Modes
+        follow the umask.
         """
+        from telecrane.outdir import staged_folder
+        from telecrane.provenance import provenance
+
+        fmts = _check_formats(formats)
         out = Path(directory)
-        out.mkdir(parents=True, exist_ok=True)
-        frame = self.to_frame()
-        frame.to_csv(out / "timeseries.csv", index=False, float_format="%.17g")
-        if parquet:
-            frame.attrs = {}
-            frame.to_parquet(out / "timeseries.parquet", index=False)
-        with open(out / "result.json", "w", encoding="utf-8") as fh:
-            json.dump(_json_safe(self._meta()), fh, indent=2, allow_nan=False)
-        with open(out / "scenario.json", "w", encoding="utf-8") as fh:
-            # Infinity is kept (e.g. a fault that never ends): Python's json reads it back, so
-            # Scenario.from_dict(json.load(...)) round-trips exactly.
-            json.dump(self.scenario, fh, indent=2)
+        extra = dict(extra_files or {})
+        for name in extra:
+            if name in _OWN_FILES or "/" in str(name) or str(name).startswith("."):
+                raise ValueError(f"SimulationResult.save: extra file name {name!r} not allowed")
+
+        def write(tmp: Path) -> None:
+            self._write_series(tmp, fmts)
+            with open(tmp / "scenario.json", "w", encoding="utf-8") as fh:
+                # Infinity is kept (e.g. a fault that never ends): Python's json reads it
+                # back, so Scenario.from_dict(json.load(...)) round-trips exactly.
+                json.dump(self.scenario, fh, indent=2)
+            for name, content in extra.items():
+                _write_extra(tmp / name, content)
+            meta = self._meta()
+            meta["provenance"] = provenance(command)
+            meta["files"] = {
+                p.name: rio.file_record(p) for p in sorted(tmp.iterdir()) if p.is_file()
+            }
+            text = json.dumps(_json_safe(meta), indent=2, allow_nan=False)
+            with open(tmp / rio.COMMIT_FILE, "w", encoding="utf-8") as fh:
+                fh.write(text + "\n")
+                fh.flush()
+                os.fsync(fh.fileno())
+
+        if out.exists() and not out.is_dir():
+            raise NotADirectoryError(f"{out}: exists and is not a folder; choose another folder")
+        with staged_folder(out, last=(rio.COMMIT_FILE,)) as tmp:
+            write(tmp)
+        for fmt, name in FORMATS.items():
+            if fmt not in fmts:  # a file of an earlier save: unlisted, so load ignores it
+                (out / name).unlink(missing_ok=True)
         return out
+
+    def _write_series(self, tmp: Path, fmts: tuple[str, ...]) -> None:
+        cols = dict(zip(TIMESERIES_COLUMNS, _columns(self), strict=True))
+        if "parquet" in fmts:
+            rio.write_parquet(tmp / FORMATS["parquet"], cols, self.units, COLUMN_DESCRIPTIONS)
+        if "csv" in fmts:
+            self.to_frame().reset_index().to_csv(
+                tmp / FORMATS["csv"], index=False, float_format="%.17g"
+            )
+        if "netcdf" in fmts:
+            self.to_netcdf(tmp / FORMATS["netcdf"])
 
     @classmethod
     def load(cls, directory: str | Path) -> SimulationResult:
-        """Read a result written by :meth:`save`.
+        """Read a result written by :meth:`save`, verified whole.
 
-        The time series comes from ``timeseries.parquet`` when present, else from
-        ``timeseries.csv``; a missing or malformed file raises with the path and what was
-        expected.
+        ``result.json`` must be present and list the size and SHA-256 of every file; each must
+        match, and the time series must hold ``n_samples`` rows with every column and the
+        units of :attr:`units` (read back from the Parquet schema). The series comes from
+        ``timeseries.parquet`` when saved, else ``timeseries.csv``.
+
+        Raises
+        ------
+        FileNotFoundError
+            No folder at ``directory``.
+        ResultFileError
+            (a :class:`~telecrane.errors.ConfigError`) one line naming the file that is
+            missing, truncated, changed or malformed.
         """
-        import pandas as pd
-
         src = Path(directory)
         if not src.is_dir():
             raise FileNotFoundError(f"no result folder at {src}")
-        pq = src / "timeseries.parquet"
-        csv = src / "timeseries.csv"
-        if pq.exists():
-            frame = pd.read_parquet(pq)
-        elif csv.exists():
-            frame = pd.read_csv(csv)
+        meta = _read_meta(src)
+        rio.verify_files(src, meta.get("files"))
+        listed = meta["files"]
+        if FORMATS["parquet"] in listed:
+            path = src / FORMATS["parquet"]
+            cols, pmeta = rio.read_parquet(path)
+            if pmeta.get("units") != dict(cls.units):
+                raise ResultFileError(
+                    f"{path}: the units in its schema {pmeta.get('units')} differ from "
+                    f"telecrane's {dict(cls.units)}; it was not written by this version."
+                )
+        elif FORMATS["csv"] in listed:
+            path = src / FORMATS["csv"]
+            cols = _read_csv(path)
         else:
-            raise FileNotFoundError(f"{src}: expected timeseries.parquet or timeseries.csv")
-        missing = [c for c in TIMESERIES_COLUMNS if c not in frame.columns]
+            raise ResultFileError(f"{src / rio.COMMIT_FILE}: lists no time-series file.")
+        missing = [c for c in TIMESERIES_COLUMNS if c not in cols]
         if missing:
-            raise ValueError(f"{src}: the time series lacks the columns {missing}")
-        meta_path = src / "result.json"
-        meta = json.loads(meta_path.read_text(encoding="utf-8")) if meta_path.exists() else {}
-        scn_path = src / "scenario.json"
-        scenario = json.loads(scn_path.read_text(encoding="utf-8")) if scn_path.exists() else {}
+            raise ResultFileError(f"{path}: the time series lacks the columns {missing}.")
+        n = len(cols["t"])
+        if n != meta.get("n_samples"):
+            raise ResultFileError(
+                f"{path}: {n} samples, but result.json records {meta.get('n_samples')}."
+            )
+        scenario = json.loads((src / "scenario.json").read_text(encoding="utf-8"))
 
         def _num(v):
             return float("nan") if v is None else float(v)
 
-        ref = meta.get("ref")
-        return cls(
-            t=frame["t"].to_numpy(),
-            x=frame[list(STATE_NAMES)].to_numpy(),
-            u=frame[list(INPUT_NAMES)].to_numpy(),
-            ref=np.full(5, np.nan) if ref is None else np.asarray(ref, dtype=float),
-            e=frame[list(E_NAMES)].to_numpy(),
-            Lhat=frame[list(LHAT_NAMES)].to_numpy(),
-            status=meta.get("status", "ok"),
-            message=meta.get("message", ""),
-            t_fail=_num(meta.get("t_fail")),
-            scenario=scenario,
-            engine=meta.get("engine", ""),
-            mode=meta.get("mode", ""),
-            wall_time=_num(meta.get("wall_time")),
-            setup_time=_num(meta.get("setup_time")),
-        )
+        def stack(names):
+            return np.column_stack([cols[c] for c in names]) if n else np.empty((0, len(names)))
 
+        try:
+            return cls(
+                t=np.asarray(cols["t"], dtype=np.float64),
+                x=stack(STATE_NAMES),
+                u=stack(INPUT_NAMES),
+                ref=np.asarray(meta["ref"], dtype=float),
+                e=stack(E_NAMES),
+                Lhat=stack(LHAT_NAMES),
+                H=stack(H_NAMES),
+                status=meta["status"],
+                message=meta.get("message", ""),
+                t_fail=_num(meta.get("t_fail")),
+                scenario=scenario,
+                engine=meta.get("engine", ""),
+                mode=meta.get("mode", ""),
+                wall_time=_num(meta.get("wall_time")),
+                setup_time=_num(meta.get("setup_time")),
+            )
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ResultFileError(f"{src / rio.COMMIT_FILE}: malformed ({exc}).") from None
+
+    # ------------------------------------------------------------------ repr
     def __repr__(self) -> str:
         name = self.scenario.get("name", "?") if isinstance(self.scenario, dict) else "?"
         t_last = self.t[-1] if self.n else float("nan")
-        return (
-            f"SimulationResult(name={name!r}, status={self.status!r}, n={self.n}, "
-            f"t=[0, {t_last:g}] s, engine={self.engine!r}, mode={self.mode!r})"
+        return f"<SimulationResult {name!r} {self.status}, n={self.n}, t=[0, {t_last:g}] s>"
+
+    def _repr_html_(self) -> str:
+        """Jupyter's view: status, message, metrics with units, the scenario summary."""
+        from telecrane._result_views import repr_html
+
+        return repr_html(self)
+
+
+_OWN_FILES = (*FORMATS.values(), "scenario.json", rio.COMMIT_FILE)
+
+
+def _columns(res: SimulationResult) -> list[np.ndarray]:
+    """The 23 columns of the time series, in :data:`TIMESERIES_COLUMNS` order."""
+    blocks = (res.x, res.u, res.e, res.Lhat, res.H)
+    return [res.t, *(b[:, i] for b in blocks for i in range(b.shape[1]))]
+
+
+def _check_formats(formats: Any) -> tuple[str, ...]:
+    if isinstance(formats, str):
+        formats = (formats,)
+    fmts = tuple(formats)
+    bad = [f for f in fmts if f not in FORMATS]
+    if bad or not ({"parquet", "csv"} & set(fmts)):
+        raise ValueError(
+            f"SimulationResult.save: formats expected a subset of {list(FORMATS)} holding "
+            f"'parquet' or 'csv', got {list(fmts)}."
         )
+    return fmts
+
+
+def _write_extra(path: Path, content: Any) -> None:
+    if callable(content):
+        content(path)
+    elif isinstance(content, bytes):
+        path.write_bytes(content)
+    else:
+        path.write_text(str(content), encoding="utf-8")
+
+
+def _read_meta(src: Path) -> dict:
+    path = src / rio.COMMIT_FILE
+    if not path.is_file():
+        raise ResultFileError(
+            f"{path}: missing, so {src} is not a complete result (an interrupted save, or not "
+            "written by SimulationResult.save). Re-run the simulation."
+        )
+    try:
+        meta = json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ResultFileError(f"{path}: not valid JSON ({exc}).") from None
+    if not isinstance(meta, dict) or meta.get("format") != RESULT_FORMAT:
+        got = meta.get("format") if isinstance(meta, dict) else type(meta).__name__
+        raise ResultFileError(
+            f"{path}: expected format {RESULT_FORMAT!r} (with sample count and checksums), got "
+            f"{got!r}; re-run the simulation with this version of telecrane."
+        )
+    return meta
+
+
+def _read_csv(path: Path) -> dict[str, np.ndarray]:
+    import pandas as pd
+
+    try:
+        frame = pd.read_csv(path)  # pandas >= 2 parses 17-digit floats exactly
+    except (ValueError, pd.errors.ParserError) as exc:
+        raise ResultFileError(f"{path}: not a readable CSV time series ({exc}).") from None
+    return {c: frame[c].to_numpy(dtype=np.float64) for c in frame.columns}

@@ -67,6 +67,7 @@ from typing import Any, NamedTuple
 import numba
 import numpy as np
 
+from telecrane.budget import check_run
 from telecrane.crane.model import CraneModel
 from telecrane.disturbances import ActuatorFaults, WindPulse
 from telecrane.errors import ConfigError, ModelError
@@ -220,12 +221,24 @@ def _rk4_np(f, t: float, x: np.ndarray, h: float) -> np.ndarray:
     return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
-def _alloc(n: int):
+def _n_stored(n: int, store_every: int) -> int:
+    """Rows kept of ``n`` samples when every ``store_every``-th is stored (k = 0, N, 2N, ...)."""
+    return -(-n // store_every)
+
+
+def _trim(a: np.ndarray, keep: int) -> np.ndarray:
+    """The first ``keep`` rows of ``a`` (no copy when that is all of it)."""
+    return a if a.shape[0] == keep else a[:keep].copy()
+
+
+def _alloc(n: int, store_every: int = 1):
+    """Output arrays (t, x, u, info) for the stored samples of an ``n``-sample run."""
+    m = _n_stored(n, store_every)
     return (
-        np.zeros(n),
-        np.zeros((n, 10)),
-        np.zeros((n, 3)),
-        np.full((n, 6), np.nan),
+        np.zeros(m),
+        np.zeros((m, 10)),
+        np.zeros((m, 3)),
+        np.full((m, 6), np.nan),
     )
 
 
@@ -234,7 +247,8 @@ def _run_sampled_numpy(st: _Setup):
     Ts, m = scn.Ts, scn.substeps
     h = Ts / m
     b = scn.bounds
-    t_out, x_out, u_out, info_out = _alloc(st.n)
+    se = scn.store_every
+    t_out, x_out, u_out, info_out = _alloc(st.n, se)
     state = st.ctrl.init(st.nominal, st.ref, st.x0, Ts, st.n)
     x = st.x0.copy()
     code, k_fail, extra = _OK, st.n, ""
@@ -251,10 +265,9 @@ def _run_sampled_numpy(st: _Setup):
         if not np.all(np.isfinite(u)):
             code, k_fail = _NONFINITE_U, k
             break
-        t_out[k] = t
-        x_out[k] = x
-        u_out[k] = u
-        info_out[k] = info
+        if k % se == 0:
+            r = k // se
+            t_out[r], x_out[r], u_out[r], info_out[r] = t, x, u, info
         if k == st.n - 1:
             break
 
@@ -275,10 +288,12 @@ def _run_sampled_numpy(st: _Setup):
 @numba.njit(inline="always")
 def _sampled_loop_body(
     step_fn, cparams, cstate, p, pw, pf, x0, Ts, substeps, n, noise, use_noise, bounds,
-    t_out, x_out, u_out, info_out, x_last,
+    t_out, x_out, u_out, info_out, x_last, store_every,
 ):  # fmt: skip
     """The fused sampled-data loop; returns (code, k_fail). Outputs are written in place.
 
+    Sample ``k`` is stored in row ``k // store_every`` when ``k % store_every == 0`` (the
+    outputs have ``ceil(n / store_every)`` rows); the arithmetic does not depend on it.
     Inlined into the cached per-controller loops of :func:`_compiled_loop` (and into the
     uncached fallback :func:`_sampled_loop_nb`).
     """
@@ -307,13 +322,15 @@ def _sampled_loop_body(
             code = 6
             k_fail = k
             break
-        t_out[k] = t
-        for i in range(10):
-            x_out[k, i] = x[i]
-        for i in range(3):
-            u_out[k, i] = u[i]
-        for i in range(6):
-            info_out[k, i] = info[i]
+        if k % store_every == 0:
+            r = k // store_every
+            t_out[r] = t
+            for i in range(10):
+                x_out[r, i] = x[i]
+            for i in range(3):
+                u_out[r, i] = u[i]
+            for i in range(6):
+                info_out[r, i] = info[i]
         if k == n - 1:
             break
         for j in range(substeps):
@@ -329,12 +346,12 @@ def _sampled_loop_body(
 @numba.njit(nogil=True)
 def _sampled_loop_nb(
     step_fn, cparams, cstate, p, pw, pf, x0, Ts, substeps, n, noise, use_noise, bounds,
-    t_out, x_out, u_out, info_out, x_last,
+    t_out, x_out, u_out, info_out, x_last, store_every,
 ):  # fmt: skip
     """The fused loop with the controller's step function as an argument (uncached)."""
     return _sampled_loop_body(
         step_fn, cparams, cstate, p, pw, pf, x0, Ts, substeps, n, noise, use_noise, bounds,
-        t_out, x_out, u_out, info_out, x_last,
+        t_out, x_out, u_out, info_out, x_last, store_every,
     )  # fmt: skip
 
 
@@ -356,11 +373,11 @@ from {module} import {name} as step_fn
 @numba.njit(cache=True, nogil=True)
 def loop(
     cparams, cstate, p, pw, pf, x0, Ts, substeps, n, noise, use_noise, bounds,
-    t_out, x_out, u_out, info_out, x_last,
+    t_out, x_out, u_out, info_out, x_last, store_every,
 ):
     return _sampled_loop_body(
         step_fn, cparams, cstate, p, pw, pf, x0, Ts, substeps, n, noise, use_noise, bounds,
-        t_out, x_out, u_out, info_out, x_last,
+        t_out, x_out, u_out, info_out, x_last, store_every,
     )
 '''
 
@@ -385,32 +402,99 @@ def _source_fingerprint() -> str:
     return digest.hexdigest()[:16]
 
 
-def _loop_dir() -> Path | None:
+#: Generated loops not used for this long are pruned (another installed version of telecrane
+#: may share the folder: its loops are kept while it is in use) [s].
+_PRUNE_AGE = 30 * 86400.0
+
+
+def _private_dir(c: Path) -> bool:
+    """Create ``c`` as a 0700 folder, or accept it if it is ours and not writable by others."""
+    try:
+        c.mkdir(mode=0o700, parents=True, exist_ok=True)
+        st = c.stat()
+    except OSError:
+        return False
+    own = not hasattr(os, "getuid") or st.st_uid == os.getuid()
+    return own and not (st.st_mode & 0o022)
+
+
+def _writable(c: Path) -> bool:
+    try:
+        probe = c / f".probe-{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+        return True
+    except OSError:
+        return False
+
+
+def _loop_dir() -> tuple[Path | None, bool]:
+    """The folder of the generated loops and whether it is writable.
+
+    ``$TELECRANE_CACHE_DIR``, else ``$XDG_CACHE_HOME/telecrane/loops`` (``~/.cache/...``),
+    else a per-user 0700 folder ``telecrane-loops-<uid>`` in the system temp folder (never a
+    shared one: numba's cache holds pickles, which another local user could plant there). An
+    existing read-only folder is still used for reading (a valid loop in it is loaded, not
+    recompiled). ``(None, False)`` when there is none.
+    """
     env = os.environ.get("TELECRANE_CACHE_DIR")
     if env:
-        candidates = [Path(env)]
+        candidates = [(Path(env), False)]
     else:
         xdg = os.environ.get("XDG_CACHE_HOME")
         home = Path(xdg) if xdg else Path.home() / ".cache"
-        candidates = [home / "telecrane" / "loops", Path(tempfile.gettempdir()) / "telecrane-loops"]
-    for c in candidates:
-        try:
-            c.mkdir(parents=True, exist_ok=True)
-            probe = c / f".probe-{os.getpid()}"
-            probe.write_text("")
-            probe.unlink()
-            return c
-        except OSError:
+        uid = os.getuid() if hasattr(os, "getuid") else "user"
+        tmp = Path(tempfile.gettempdir()) / f"telecrane-loops-{uid}"
+        candidates = [(home / "telecrane" / "loops", False), (tmp, True)]
+    readable = None
+    for c, private in candidates:
+        if private and not _private_dir(c):
             continue
-    return None
+        if not private:
+            try:
+                c.mkdir(parents=True, exist_ok=True)
+            except OSError:
+                pass
+        if not c.is_dir():
+            continue
+        if _writable(c):
+            return c, True
+        readable = readable or c
+    return readable, False
+
+
+_WARNED: set[str] = set()
+
+
+def _warn_cache(reason: str) -> None:
+    """Warn once per process that the loop cache is not used (each run then compiles)."""
+    if reason in _WARNED:
+        return
+    _WARNED.add(reason)
+    import warnings
+
+    warnings.warn(
+        f"telecrane: the compiled-loop cache is skipped ({reason}); every process compiles "
+        "the simulation loop again (2-3 s). Set TELECRANE_CACHE_DIR to a writable folder of "
+        "your own to keep it.",
+        RuntimeWarning,
+        stacklevel=3,
+    )
 
 
 def _prune(directory: Path, prefix: str, keep: str) -> None:
-    """Remove generated loops (and their numba caches) of older source fingerprints."""
+    """Remove generated loops of other source fingerprints unused for :data:`_PRUNE_AGE`.
+
+    Another installed version of telecrane (another fingerprint) sharing the folder keeps its
+    loop while it is used, so two versions do not evict each other's cache.
+    """
+    now = time.time()
     for old in directory.glob(f"{prefix}*.py"):
         if old.stem == keep:
             continue
         try:
+            if now - old.stat().st_mtime < _PRUNE_AGE:
+                continue
             old.unlink()
             for cached in (directory / "__pycache__").glob(f"{old.stem}.*"):
                 cached.unlink()
@@ -441,18 +525,25 @@ def _compiled_loop(step_fn: Any):
         return None
     if getattr(mod_obj, name, None) is not step_fn:
         return None
-    directory = _loop_dir()
+    directory, writable = _loop_dir()
     if directory is None:
+        _warn_cache("no cache folder could be created")
         return None
     fp = _source_fingerprint()
     text = _LOOP_TEMPLATE.format(module=module, name=name, fingerprint=fp)
     fname = f"loop_{module.replace('.', '_')}__{name}_{fp}.py"
     path = directory / fname
     try:
-        if not path.exists() or path.read_text() != text:
+        valid = path.exists() and path.read_text() == text
+        if not valid and not writable:
+            _warn_cache(f"{directory} is read-only and holds no loop of this version")
+            return None
+        if not valid:
             tmp = directory / f".{fname}.{os.getpid()}.tmp"
             tmp.write_text(text)
             os.replace(tmp, path)
+        if writable:
+            os.utime(path)  # in use: other versions' pruning keeps it
             _prune(directory, f"loop_{module.replace('.', '_')}__{name}_", path.stem)
         mod_name = f"_telecrane_loop_{module.replace('.', '_')}__{name}_{fp}"
         spec = importlib.util.spec_from_file_location(mod_name, path)
@@ -461,7 +552,8 @@ def _compiled_loop(step_fn: Any):
         gen = importlib.util.module_from_spec(spec)
         sys.modules[mod_name] = gen
         spec.loader.exec_module(gen)
-    except OSError:
+    except (OSError, RuntimeError) as exc:  # RuntimeError: numba finds no cache locator
+        _warn_cache(f"{directory}: {type(exc).__name__}: {exc}")
         return None
     _LOOPS[key] = gen.loop
     return gen.loop
@@ -488,7 +580,7 @@ def _warm(loop, cc, args) -> None:
 def _run_sampled_compiled(st: _Setup):
     scn = st.scn
     cc = st.ctrl.compile(st.nominal, st.ref, st.x0, scn.Ts, st.n)
-    t_out, x_out, u_out, info_out = _alloc(st.n)
+    t_out, x_out, u_out, info_out = _alloc(st.n, scn.store_every)
     x_last = np.empty(10)
     loop = _compiled_loop(cc.step_fn)
     args = (
@@ -509,6 +601,7 @@ def _run_sampled_compiled(st: _Setup):
         u_out,
         info_out,
         x_last,
+        int(scn.store_every),
     )
     if loop is None:
         _sampled_loop_nb(cc.step_fn, *_tiny_args(cc, args))  # JIT outside the timed loop
@@ -530,7 +623,8 @@ def _run_continuous(st: _Setup):
     h = Ts / m
     b = scn.bounds
     nz = int(np.asarray(form.z0).size)
-    t_out, x_out, u_out, info_out = _alloc(st.n)
+    se = scn.store_every
+    t_out, x_out, u_out, info_out = _alloc(st.n, se)
     X = np.concatenate([st.x0, np.asarray(form.z0, dtype=float).ravel()])
     code, k_fail, extra = _OK, st.n, ""
     noise = st.noise
@@ -548,9 +642,9 @@ def _run_continuous(st: _Setup):
         if not np.all(np.isfinite(u)):
             code, k_fail = _NONFINITE_U, k
             break
-        t_out[k] = t
-        x_out[k] = x
-        u_out[k] = u
+        if k % se == 0:
+            r = k // se
+            t_out[r], x_out[r], u_out[r] = t, x, u
         if k == st.n - 1:
             break
 
@@ -575,7 +669,9 @@ def _run_continuous(st: _Setup):
 
 
 # ----------------------------------------------------------------------------- public API
-def simulate(scn: Scenario, engine: str | None = None) -> SimulationResult:
+def simulate(
+    scn: Scenario, engine: str | None = None, *, max_memory: int | str | None = None
+) -> SimulationResult:
     """Run one closed-loop scenario and return its labelled result.
 
     Parameters
@@ -586,6 +682,11 @@ def simulate(scn: Scenario, engine: str | None = None) -> SimulationResult:
         ``"compiled"``: the fused numba loop (sampled mode only). ``"numpy"``: the readable
         reference loop. None (default): ``"compiled"`` for ``mode="sampled"``, ``"numpy"`` for
         ``mode="continuous"`` (the only engine of that mode).
+    max_memory : int, str or None
+        Refuse the run (:class:`telecrane.budget.RunTooLargeError`, before anything is
+        allocated) when its estimated memory exceeds this many bytes (or a size such as
+        ``"8GiB"``). None: ``$TELECRANE_MAX_MEMORY``, else 2 GiB. ``scn.store_every`` keeps every
+        N-th sample only, for long runs.
 
     Returns
     -------
@@ -607,6 +708,7 @@ def simulate(scn: Scenario, engine: str | None = None) -> SimulationResult:
             "simulate: the continuous mode runs on the NumPy engine only (the controllers' "
             "continuous forms are NumPy functions); pass engine='numpy' or engine=None."
         )
+    check_run(scn, engine, max_memory)
     st = _setup(scn)
     t0 = time.perf_counter()
     if scn.mode == "continuous":
@@ -618,22 +720,29 @@ def simulate(scn: Scenario, engine: str | None = None) -> SimulationResult:
     total = time.perf_counter() - t0
     t_out, x_out, u_out, info_out, code, k_fail, x_fail, extra, wall = out
     if code == _OK:
-        status, message, t_fail, keep = "ok", f"reached t_end = {scn.t_end:g} s", math.nan, st.n
+        status, message, t_fail = "ok", f"reached t_end = {scn.t_end:g} s", math.nan
+        keep = _n_stored(st.n, scn.store_every)
     else:
         t_fail = k_fail * scn.Ts
-        keep = k_fail
+        keep = _n_stored(k_fail, scn.store_every)
         u_bad = None
         if code == _NONFINITE_U:
             u_bad = "non-finite"
         status = "diverged"
         message = _message(code, t_fail, np.asarray(x_fail), u_bad, scn.bounds, extra)
+    from telecrane.mismatch import mismatch_along
+
+    t_k, x_k, u_k = _trim(t_out, keep), _trim(x_out, keep), _trim(u_out, keep)
+    # the lumped mismatch Lhat estimates, known in simulation (telecrane.mismatch)
+    H = mismatch_along(scn, t_k, x_k, u_k) if t_k.shape[0] else np.empty((0, 3))
     return SimulationResult(
-        t=t_out[:keep].copy(),
-        x=x_out[:keep].copy(),
-        u=u_out[:keep].copy(),
+        t=t_k,
+        x=x_k,
+        u=u_k,
         ref=st.ref,
         e=info_out[:keep, :3].copy(),
         Lhat=info_out[:keep, 3:].copy(),
+        H=H,
         status=status,
         message=message,
         t_fail=t_fail,

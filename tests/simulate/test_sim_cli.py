@@ -40,9 +40,10 @@ def test_simulate_command_writes_every_file(tmp_path, capsys):
     assert main(argv) == 0
     printed = capsys.readouterr().out
     assert "ok" in printed and "Mp" in printed
-    for name in ("timeseries.csv", "timeseries.parquet", "metrics.json", "scenario.json"):
+    for name in ("timeseries.parquet", "metrics.json", "scenario.json", "result.json"):
         assert (out / name).exists(), name
-    frame = pd.read_csv(out / "timeseries.csv")
+    assert not (out / "timeseries.csv").exists()  # CSV only with --csv
+    frame = pd.read_parquet(out / "timeseries.parquet")
     assert list(frame.columns[: len(COLUMNS)]) == COLUMNS
     assert len(frame) == 501 and frame["t"].iloc[-1] == pytest.approx(0.5)
     assert frame["psi"].iloc[0] == pytest.approx(math.pi / 6, abs=1e-12)  # rad, SI
@@ -85,7 +86,7 @@ def test_refuses_a_non_empty_folder_without_force(tmp_path, capsys):
     assert "--force" in capsys.readouterr().err
     assert main([*argv, "--force"]) == 0
     assert (out / "notes.txt").read_text() == "keep me"
-    assert (out / "timeseries.csv").exists()
+    assert (out / "timeseries.parquet").exists()
 
 
 def test_refused_continuous_fractional_run_leaves_no_folder(tmp_path, capsys):
@@ -115,7 +116,7 @@ def test_diverged_run_exits_1_and_writes_its_files(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
-        (["--controller", "lqr"], "nfoc, foc, smc, pid, pid-stabilised"),
+        (["--controller", "lqr"], "nfoc, nfoc-robust, foc, smc, pid, pid-stabilised"),
         (["--alpha", "1.5"], "0 < alpha <= 1"),
         (["--alpha", "0"], "0 < alpha <= 1"),
         (["--ts", "0"], "--ts"),
@@ -130,4 +131,4 @@ def test_bad_options_are_clear_errors(tmp_path, capsys, args, needle):
     assert main(["simulate", *args, "--out", str(tmp_path / "x")]) == 2
     err = capsys.readouterr().err
     assert needle in err, err
-    assert not (tmp_path / "x" / "timeseries.csv").exists()
+    assert not (tmp_path / "x" / "timeseries.parquet").exists()
