@@ -54,6 +54,7 @@ ALLOWED = {
         "telecrane.fractional",
         "telecrane.disturbances",  # the FOC oracle is handed the true disturbances
         "telecrane.signals",
+        "telecrane.validation",  # the one type check (no string or boolean as a number)
     ),
 }
 
@@ -125,3 +126,17 @@ def test_architecture_diagram_matches_the_imports():
     code = _core_edges()
     fresh = "\n".join(f"  {a} --> {b}" for a, b in sorted(code))
     assert drawn == code, f"update the diagram in docs/architecture.md to:\n{fresh}"
+
+
+def _write_diagram() -> None:
+    """Rewrite the diagram block of docs/architecture.md from the source tree."""
+    path = SRC.parent / "docs" / "architecture.md"
+    doc = path.read_text(encoding="utf-8")
+    start, end = "<!-- import-graph:start -->", "<!-- import-graph:end -->"
+    lines = "\n".join(f"  {a} --> {b}" for a, b in sorted(_core_edges()))
+    block = f"{start}\n```mermaid\ngraph TD\n{lines}\n```\n"
+    path.write_text(doc[: doc.index(start)] + block + doc[doc.index(end) :], encoding="utf-8")
+
+
+if __name__ == "__main__":  # python tests/test_architecture.py: redraw the diagram
+    _write_diagram()

@@ -164,3 +164,25 @@ def test_non_finite_state_is_refused_by_step(name, model, ref, x0):
     x[6] = np.nan
     with pytest.raises(ModelError, match="non-finite entries at indices \\[6\\]"):
         ctrl.step(st, 0, 0.0, x)
+
+
+@pytest.mark.parametrize(
+    ("name", "kw"),
+    [
+        ("nfoc", {"alpha": "0.9"}),
+        ("nfoc", {"alpha": True}),
+        ("nfoc", {"lam": ["1", "1", "1"]}),
+        ("nfoc-robust", {"eta": (0.1, True, 0.1)}),
+        ("smc", {"rho": [["1", 0], [0, 1], [0, 0]]}),
+        ("nfoc", {"tol": "1e-9"}),
+    ],
+)
+def test_strings_and_booleans_are_not_numbers(name, kw):
+    with pytest.raises(ConfigError, match="expected"):
+        make_controller(name, **kw)
+
+
+def test_a_long_value_is_cut_in_the_message():
+    with pytest.raises(ConfigError) as exc:
+        make_controller("nfoc", lam=list(range(100_000)))
+    assert len(str(exc.value)) < 400

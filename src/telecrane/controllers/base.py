@@ -33,6 +33,29 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from telecrane.errors import ConfigError, ModelError
+from telecrane.validation import is_number, short
+
+
+def _numbers_only(cls: str, name: str, value: Any, what: str) -> None:
+    """Refuse strings and booleans where numbers belong (no silent coercion)."""
+    flat = value.ravel().tolist() if isinstance(value, np.ndarray) else None
+    if flat is None:
+        stack, flat = [value], []
+        while stack:
+            v = stack.pop()
+            if isinstance(v, list | tuple):
+                stack.extend(v)
+            else:
+                flat.append(v)
+    if isinstance(value, np.ndarray) and value.dtype.kind in "fiu":
+        return
+    bad = [v for v in flat if not is_number(v)]
+    if bad:
+        raise ConfigError(
+            f"{cls}.{name}: expected {what} of numbers, got {short(value)} (with "
+            f'{short(bad[0])}); write numbers without quotes (0.95, not "0.95"; not true/false).'
+        )
+
 
 #: Layout of the ``info`` vector every controller writes beside ``u``: the sliding variable
 #: ``e`` of the actuated channels (eq. (25); the SMC's ``s`` of eq. (61); for the PIDs the
@@ -113,6 +136,8 @@ def as_vector(
     A diagonal matrix of shape (n, n) is accepted and its diagonal taken (Table 2 writes
     ``diag(...)``); an off-diagonal entry is an error.
     """
+    if not isinstance(value, str):
+        _numbers_only(cls, name, value, f"{n} values")
     arr = np.asarray(value, dtype=float) if not isinstance(value, str) else None
     if arr is not None and arr.shape == (n, n):
         off = arr - np.diag(np.diag(arr))
@@ -125,7 +150,7 @@ def as_vector(
     if arr is None or arr.shape != (n,):
         shape = None if arr is None else arr.shape
         raise ConfigError(
-            f"{cls}.{name}: expected {n} values (one per channel), got {value!r} "
+            f"{cls}.{name}: expected {n} values (one per channel), got {short(value)} "
             f"(shape {shape}); pass a sequence of {n} floats."
         )
     if not np.all(np.isfinite(arr)):
@@ -144,6 +169,7 @@ def as_matrix(
     cls: str, name: str, value: Any, shape: tuple[int, int], *, nonnegative: bool = False
 ) -> tuple[tuple[float, ...], ...]:
     """Return ``value`` as a nested tuple of the given shape or raise :class:`ConfigError`."""
+    _numbers_only(cls, name, value, f"a {shape[0]}x{shape[1]} matrix")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -151,7 +177,7 @@ def as_matrix(
     if arr is None or arr.shape != shape:
         got = None if arr is None else arr.shape
         raise ConfigError(
-            f"{cls}.{name}: expected a {shape[0]}x{shape[1]} matrix, got {value!r} "
+            f"{cls}.{name}: expected a {shape[0]}x{shape[1]} matrix, got {short(value)} "
             f"(shape {got}); pass a nested sequence of {shape[0]} rows of {shape[1]} floats."
         )
     if not np.all(np.isfinite(arr)):
@@ -162,13 +188,13 @@ def as_matrix(
 
 
 def check_alpha(cls: str, alpha: Any) -> float:
-    """Validate the fractional order ``0 < alpha <= 1``."""
-    try:
-        a = float(alpha)
-    except (TypeError, ValueError):
+    """Validate the fractional order ``0 < alpha <= 1`` (a number: no string, no boolean)."""
+    if not is_number(alpha):
         raise ConfigError(
-            f"{cls}.alpha: expected a float with 0 < alpha <= 1, got {alpha!r}."
-        ) from None
+            f"{cls}.alpha: expected a float with 0 < alpha <= 1, got {short(alpha)}; write "
+            f'numbers without quotes (0.95, not "0.95"; not true/false).'
+        )
+    a = float(alpha)
     if not (math.isfinite(a) and 0.0 < a <= 1.0):
         raise ConfigError(
             f"{cls}.alpha: expected 0 < alpha <= 1 (the fractional order of eq. (25)), got "
@@ -192,11 +218,10 @@ def check_bool(cls: str, name: str, value: Any) -> bool:
 
 
 def check_positive_float(cls: str, name: str, value: Any) -> float:
-    """Validate a finite float > 0."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{cls}.{name}: expected a positive float, got {value!r}.") from None
+    """Validate a finite float > 0 (a number: no string, no boolean)."""
+    if not is_number(value):
+        raise ConfigError(f"{cls}.{name}: expected a positive float, got {short(value)}.")
+    v = float(value)
     if not (math.isfinite(v) and v > 0):
         raise ConfigError(f"{cls}.{name}: expected a finite value > 0, got {value!r}.")
     return v
@@ -318,3 +343,11 @@ class Controller:
 
     def continuous_form(self, model: Any, ref: Any, x0: Any) -> ContinuousForm:
         raise ConfigError(f"{type(self).__name__} has no continuous form.")
+
+    def to_nlsys(self, model: Any, ref: Any, x0: Any, name: str = "controller", **kwargs: Any):
+        """The integer-order law as a ``control.NonlinearIOSystem`` (inputs: the plant states,
+        outputs: ``Mh, Fl, Fe``); see :func:`telecrane.pycontrol.closed_loop` for the loop
+        with the plant. Raises ConfigError where :meth:`continuous_form` does (alpha < 1)."""
+        from telecrane.controllers._nlsys import controller_nlsys
+
+        return controller_nlsys(self, model, ref, x0, name=name, **kwargs)
