@@ -9,7 +9,8 @@ sliding law of the paper unchanged (eqs. (25), (43): the same compiled kernel
 
     z_k      = [(psi - c_psi)/h_psi, (q - c_q)/h_q]      inputs normalised over the envelope
     g_k      = [1, exp(-|z - c_j|^2 / (2 b^2)) ...]       bias node + Gaussian grid (n_g,)
-    vhat_k   = vhat_{k-1} + Ts (-w_{k-1} + L1 eps_{k-1})  observer of the actuated rates
+    vhat_k   = vhat_{k-1} + Ts (-w_{k-1} + L1 eps_{k-1})  observer of the actuated rates (eps is
+                                                          carried directly, see _estimate_nb)
     eps_k    = dqa_k - vhat_k                             prediction error (rad/s, m/s)
     Theta_k  = Proj[ Theta_{k-1} - Ts Gamma g_k eps_k^T - Ts sigma (Theta_{k-1} - Theta_0) ]
     dhat_k   = Theta_k^T g_k                              acceleration mismatch (rad/s^2, m/s^2)
@@ -200,6 +201,25 @@ class NFOCRobustConfig(FOLawConfig):
         return int(self.bias) + 3 * int(self.rate_nodes) + self.rbf_grid[0] * self.rbf_grid[1]
 
 
+def robust_streams(cfg: NFOCRobustConfig, Ts: float, n_steps: int) -> tuple[Any, Any, bool]:
+    """The law's (D^alpha stream, outer operator, rates flag) for a run of ``n_steps``.
+
+    With ``derivative_from="rates"`` at alpha < 1 the first stream is I^{1-alpha} of the
+    measured rates (the Caputo derivative, D^alpha f = I^{1-alpha} f'); otherwise it is the
+    NFOC's streaming Caputo derivative of the positions. The C export rebuilds the same.
+    """
+    da, outer, _ = _streams(cfg, Ts, _n_max(n_steps), need_integral=False)
+    rates = cfg.derivative_from == "rates" and cfg.alpha < 1.0
+    if rates:
+        from telecrane.fractional import FractionalIntegral, stream
+
+        da = stream(
+            FractionalIntegral(1.0 - cfg.alpha), Ts, 5, _n_max(n_steps),
+            history=cfg.history, tol=cfg.tol,
+        )  # fmt: skip
+    return da, outer, rates
+
+
 def resolved_envelope(cfg: NFOCRobustConfig, ref: np.ndarray, x0: np.ndarray) -> np.ndarray:
     """The envelope (2, 2) ``[[psi_lo, psi_hi], [q_lo, q_hi]]`` of a run (rad, m)."""
     if cfg.envelope is not None:
@@ -277,8 +297,9 @@ class NFOCRobustState(NamedTuple):
         int64 (1,): index of the next sample.
     theta
         Theta (n_g, 3): weights of the acceleration-level estimate (rad/s^2, m/s^2).
-    vhat, eps, wprev
-        Observer state: predicted actuated rates, prediction error, last commanded w (3,).
+    dqa_prev, eps, wprev
+        Observer state: last measured actuated rates, the prediction error
+        ``eps = dqa - vhat`` of the rate observer, last commanded w (3,).
     da_s, outer_s, outer_prev
         States of the sliding law's streams (as in the NFOC).
     work, g, Meq
@@ -287,7 +308,7 @@ class NFOCRobustState(NamedTuple):
 
     k: np.ndarray
     theta: np.ndarray
-    vhat: np.ndarray
+    dqa_prev: np.ndarray
     eps: np.ndarray
     wprev: np.ndarray
     da_s: Any
@@ -322,14 +343,17 @@ def _basis_nb(params, q, dq, g) -> None:
 def _estimate_nb(params, state, k, dqa, g, dhat) -> None:
     """Observer update and projected gradient step of Theta; writes dhat (3,)."""
     th = state.theta
+    # eps_k = dqa_k - vhat_k carried directly (no cancellation of two O(0.1) numbers):
+    # eps_k = eps_{k-1} + (dqa_k - dqa_{k-1}) - Ts (-w_{k-1} + L1 eps_{k-1})
     if k == 0:
         for i in range(3):
-            state.vhat[i] = dqa[i]
             state.eps[i] = 0.0
+            state.dqa_prev[i] = dqa[i]
     else:
         for i in range(3):
-            state.vhat[i] += params.ts * (-state.wprev[i] + params.l1[i] * state.eps[i])
-            state.eps[i] = dqa[i] - state.vhat[i]
+            step = params.ts * (-state.wprev[i] + params.l1[i] * state.eps[i])
+            state.eps[i] += (dqa[i] - state.dqa_prev[i]) - step
+            state.dqa_prev[i] = dqa[i]
     lk = params.leakage * params.ts
     for j in range(g.shape[0]):
         rate = params.ts * params.gains[j] * g[j]
@@ -403,15 +427,7 @@ class NFOCRobust(Controller):
         ref, x0, Ts, n_steps = validate_run(ref, x0, Ts, n_steps)
         check_model(model)
         cfg = self.config
-        da, outer, _ = _streams(cfg, Ts, _n_max(n_steps), need_integral=False)
-        rates = cfg.derivative_from == "rates" and cfg.alpha < 1.0
-        if rates:
-            from telecrane.fractional import FractionalIntegral, stream
-
-            da = stream(
-                FractionalIntegral(1.0 - cfg.alpha), Ts, 5, _n_max(n_steps),
-                history=cfg.history, tol=cfg.tol,
-            )  # fmt: skip
+        da, outer, rates = robust_streams(cfg, Ts, n_steps)
         env = resolved_envelope(cfg, ref, x0)
         centres, inv2b2, gains = basis_layout(cfg)
         n_g = centres.shape[0]
@@ -453,7 +469,7 @@ class NFOCRobust(Controller):
         state = NFOCRobustState(
             k=np.zeros(1, dtype=np.int64),
             theta=np.zeros((max(n_g, 1), 3)),
-            vhat=np.zeros(3),
+            dqa_prev=np.zeros(3),
             eps=np.zeros(3),
             wprev=np.zeros(3),
             da_s=da.init(),

@@ -1,0 +1,208 @@
+"""The two files made from an FMU's variable table: ``modelDescription.xml`` and ``tc_fmu_vars.h``.
+
+The table is :func:`telecrane.export.fmu_model.variables`; value references are the index of a
+variable among those of its base type (Real, Boolean), in table order, in both files.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+
+from telecrane.export.fmu_model import FmuVariable
+
+__all__ = ["UNITS", "model_description_xml", "value_references", "vars_header"]
+
+#: C codes of the causalities (``tc_real_kind`` in the generated header).
+_KIND_CODE = {"parameter": 0, "input": 1, "output": 2, "calculatedParameter": 3, "local": 4}
+
+#: FMI unit name -> SI base-unit exponents (kg, m, s, rad).
+UNITS: dict[str, dict[str, int]] = {
+    "rad": {"rad": 1},
+    "rad/s": {"rad": 1, "s": -1},
+    "m": {"m": 1},
+    "m/s": {"m": 1, "s": -1},
+    "m/s2": {"m": 1, "s": -2},
+    "m2": {"m": 2},
+    "s": {"s": 1},
+    "1/s": {"s": -1},
+    "kg": {"kg": 1},
+    "kg.m2": {"kg": 1, "m": 2},
+    "N": {"kg": 1, "m": 1, "s": -2},
+    "N.s": {"kg": 1, "m": 1, "s": -1},
+    "N.m": {"kg": 1, "m": 2, "s": -2},
+    "N/m": {"kg": 1, "s": -2},
+    "N.s/m": {"kg": 1, "s": -1},
+    "N/m2": {"kg": 1, "m": -1, "s": -2},
+}
+
+
+def value_references(vs: list[FmuVariable]) -> list[int]:
+    """Value reference of each variable: its index among the variables of its base type."""
+    count = {"Real": 0, "Boolean": 0}
+    out = []
+    for v in vs:
+        out.append(count[v.type])
+        count[v.type] += 1
+    return out
+
+
+def _num(x: float) -> str:
+    if math.isinf(x):
+        return "INF" if x > 0 else "-INF"
+    return repr(float(x))
+
+
+def model_description_xml(
+    vs: list[FmuVariable],
+    *,
+    model_identifier: str,
+    description: str,
+    guid: str,
+    sources: list[str],
+    t_end: float,
+    step: float,
+    version: str,
+) -> str:
+    """The FMI 2.0 co-simulation ``modelDescription.xml`` (a source FMU with a binary).
+
+    Outputs depend on no input, except those of the controller (direct feedthrough from the
+    ten states); every output and calculated parameter is an initial unknown.
+    """
+    root = ET.Element(
+        "fmiModelDescription",
+        {
+            "fmiVersion": "2.0",
+            "modelName": model_identifier,
+            "guid": guid,
+            "description": description,
+            "generationTool": f"telecrane {version}",
+            "variableNamingConvention": "flat",
+            "numberOfEventIndicators": "0",
+        },
+    )
+    cs = ET.SubElement(
+        root,
+        "CoSimulation",
+        {
+            "modelIdentifier": model_identifier,
+            "canHandleVariableCommunicationStepSize": "true",
+            "canGetAndSetFMUstate": "true",
+            "canSerializeFMUstate": "true",
+        },
+    )
+    sf = ET.SubElement(cs, "SourceFiles")
+    for name in sources:
+        ET.SubElement(sf, "File", {"name": name})
+    used = {v.unit for v in vs if v.unit is not None}
+    ud = ET.SubElement(root, "UnitDefinitions")
+    for name in sorted(used):
+        base = ET.SubElement(ET.SubElement(ud, "Unit", {"name": name}), "BaseUnit")
+        for k, e in UNITS[name].items():
+            base.set(k, str(e))
+    lc = ET.SubElement(root, "LogCategories")
+    ET.SubElement(lc, "Category", {"name": "logStatusError", "description": "errors"})
+    ET.SubElement(
+        root,
+        "DefaultExperiment",
+        {"startTime": "0.0", "stopTime": _num(t_end), "stepSize": _num(step)},
+    )
+    mv = ET.SubElement(root, "ModelVariables")
+    for v, vr in zip(vs, value_references(vs)):
+        attrs = {
+            "name": v.name,
+            "valueReference": str(vr),
+            "description": v.description,
+            "causality": v.causality,
+            "variability": v.variability,
+        }
+        if v.initial is not None:
+            attrs["initial"] = v.initial
+        sv = ET.SubElement(mv, "ScalarVariable", attrs)
+        t = ET.SubElement(sv, v.type)
+        if v.unit is not None:
+            t.set("unit", v.unit)
+        if v.start is not None:
+            t.set(
+                "start", ("true" if v.start else "false") if v.type == "Boolean" else _num(v.start)
+            )
+    ms = ET.SubElement(root, "ModelStructure")
+    outs = ET.SubElement(ms, "Outputs")
+    inputs = [str(i + 1) for i, v in enumerate(vs) if v.causality == "input"]
+    for i, v in enumerate(vs):
+        if v.causality == "output":
+            dep = {
+                "dependencies": " ".join(inputs),
+                "dependenciesKind": " ".join("dependent" for _ in inputs),
+            }
+            ET.SubElement(
+                outs,
+                "Unknown",
+                {"index": str(i + 1), **dep}
+                if inputs
+                else {"index": str(i + 1), "dependencies": ""},
+            )
+    ini = ET.SubElement(ms, "InitialUnknowns")
+    for i, v in enumerate(vs):
+        if v.causality in ("output", "calculatedParameter"):
+            ET.SubElement(ini, "Unknown", {"index": str(i + 1)})
+    ET.indent(root)
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def _c_num(x: float | None) -> str:
+    if x is None:
+        return "0.0"
+    if math.isinf(x):
+        return "HUGE_VAL" if x > 0 else "-HUGE_VAL"
+    return repr(float(x))
+
+
+def vars_header(
+    vs: list[FmuVariable],
+    *,
+    guid: str,
+    model_identifier: str,
+    Ts: float,
+    ctrl_header: str | None = None,
+) -> str:
+    """The C header ``tc_fmu_vars.h``: value references, start values and causality codes."""
+    reals = [v for v in vs if v.type == "Real"]
+    bools = [v for v in vs if v.type == "Boolean"]
+    lines = [
+        f"/* tc_fmu_vars.h - generated by telecrane.export.fmu for {model_identifier}.",
+        " * Do not edit: the variable table lives in telecrane/export/fmu_model.py. */",
+        "#ifndef TC_FMU_VARS_H",
+        "#define TC_FMU_VARS_H",
+        "",
+        "#include <math.h>",
+        "",
+        f'#define TC_FMU_GUID "{guid}"',
+        f'#define TC_FMU_ID "{model_identifier}"',
+        f"#define TC_FMU_TS {_c_num(Ts)}",
+        f"#define TC_NR {len(reals)}",
+        f"#define TC_NB {len(bools)}",
+        "#define TC_KIND_PARAMETER 0",
+        "#define TC_KIND_INPUT 1",
+    ]
+    if ctrl_header is not None:
+        lines.append(f'#define TC_FMU_CTRL_HEADER "{ctrl_header}"')
+    for group in (reals, bools):
+        for vr, v in enumerate(group):
+            if v.block is not None:
+                lines.append(f"#define {v.block} {vr} /* {v.name} */")
+    lines.append("")
+    starts = ",\n    ".join(f"{_c_num(v.start)} /* {vr} {v.name} */" for vr, v in enumerate(reals))
+    kinds = ", ".join(str(_KIND_CODE[v.causality]) for v in reals)
+    bstarts = ", ".join("1" if v.start else "0" for v in bools) or "0"
+    lines += [
+        "#ifdef TC_FMU_DEFINE_TABLES /* only in fmi2_cs.c */",
+        f"static const double tc_real_start[TC_NR] = {{\n    {starts}}};",
+        f"static const unsigned char tc_real_kind[TC_NR] = {{{kinds}}};",
+        f"static const int tc_bool_start[TC_NB > 0 ? TC_NB : 1] = {{{bstarts}}};",
+        "#endif",
+        "",
+        "#endif /* TC_FMU_VARS_H */",
+        "",
+    ]
+    return "\n".join(lines)
