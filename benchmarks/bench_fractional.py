@@ -6,16 +6,20 @@ Cases (targets from the project's issue #2):
 
 1. streaming Caputo D^0.9, 45,000 steps at h = 1e-3: fast history, 1 and 100 channels
    (targets <= 5 us and <= 25 us a step), against the exact full history at 100 channels
-   (target >= 25x); agreement fast vs exact printed. The exact history's cost grows like k, so
-   by default it is run for the first 9,000 steps and its 45,000-step time extrapolated by
-   (45,000 / 9,000)^2 (said in the table); ``--full`` runs it all (about a minute).
-   Optional peer: ``fracmem`` (compressed Grünwald-Letnikov filter, Python step, 1 channel).
+   (target >= 25x); agreement fast vs exact printed. Optional peer: ``fracmem`` (compressed
+   Grünwald-Letnikov filter, Python step, 1 channel).
 2. whole-signal L1 of 45,000 points against pycaputo's L1 (target >= 100x, same error).
-   pycaputo's L1 is O(n^2); by default it runs at n = 6,000 and is extrapolated by
-   (45,000 / 6,000)^2 (said in the table); ``--full`` runs it at 45,000 (20-50 s).
 3. FODE D^0.9 y = -y, y(0) = 1, h = 1e-3, 45,000 steps: max error vs E_0.9(-t^0.9)
-   (target <= 2e-7, < 1 s), against pycaputo's PECE (target >= 35x; run at 4,500 steps and
-   extrapolated by 10^2 unless ``--full``), and the cost per component (1, 10, 100).
+   (target <= 2e-7, < 1 s), against pycaputo's PECE (target >= 35x), and the cost per
+   component (1, 10, 100).
+
+The slow baselines (the exact history, pycaputo's L1 and PECE) are measured in full at 45,000
+points with ``--full`` (a few minutes). Without it they are *estimated*, and the table says so:
+each is timed at n and 2n points (n = 4,500, 3,000 and 2,250) and its 45,000-point time
+extrapolated with the growth exponent measured between the two, ``t(N) = t(2n) (N/2n)^p``.
+An assumed ``p = 2`` overstates pycaputo, which grows as n^1.6-1.8 at these sizes (measured in
+full at 45,000 points: 2,600x for L1 and 425x for the FODE, against 4,233x and 812x from an
+N^2 extrapolation).
 
 Ratios are against baselines measured in the same run. Timings are the best of ``--repeat``.
 """
@@ -51,6 +55,29 @@ def _best(fn, repeat: int) -> tuple[float, object]:
     return best, out
 
 
+def _baseline_time(run, n_small: int, full: bool) -> tuple[float, object, int, str]:
+    """Time of ``run(N)`` for a slow baseline: measured (``full``) or extrapolated honestly.
+
+    Returns ``(seconds at N, output of the largest run, its n, note for the table)``.
+    Without ``full``, ``run`` is timed at ``n_small`` and ``2 n_small`` and the time at ``N``
+    extrapolated with the exponent measured between them (never an assumed one).
+    """
+    if full:
+        t0 = time.perf_counter()
+        out = run(N)
+        return time.perf_counter() - t0, out, N, "measured in full at 45,000"
+    t0 = time.perf_counter()
+    run(n_small)
+    t1 = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    out = run(2 * n_small)
+    t2 = time.perf_counter() - t0
+    p = float(np.log(t2 / t1) / np.log(2.0))
+    est = t2 * (N / (2 * n_small)) ** p
+    note = f"ESTIMATE: timed at n={n_small} and {2 * n_small}, grows as n^{p:.2f}, extrapolated"
+    return est, out, 2 * n_small, note
+
+
 def _signal(n: int, c: int) -> np.ndarray:
     t = np.arange(n) * H
     rng = np.random.default_rng(0)
@@ -83,14 +110,13 @@ def bench_stream(rows, full: bool, repeat: int) -> None:
     # exact history at 100 channels
     c = 100
     f = _signal(N, c)
-    n_run = N if full else 9_000
     se = stream(op, H, c, N, history="exact")
     _run_nb(se.params, se.init(), f[:10])
-    t_ex, out_ex = _best(lambda: _run_nb(se.params, se.init(), f[:n_run]), 1)
-    t_ex_full = t_ex * (N / n_run) ** 2
+    t_ex_full, out_ex, n_run, note = _baseline_time(
+        lambda n: _run_nb(se.params, se.init(), f[:n]), 4_500, full
+    )
     sf = stream(op, H, c, N, history="fast")
     t_fast, out_fast = _best(lambda: _run_nb(sf.params, sf.init(), f), repeat)
-    note = "measured" if full else f"extrapolated from {n_run} steps x (N/{n_run})^2"
     rows.append(
         ("stream exact history, 100 ch", t_ex_full / N * 1e6, "us/step", t_fast / N * 1e6,
          t_ex_full / t_fast, f"exact/fast; {note}; target >= 25x")
@@ -144,15 +170,14 @@ def bench_whole_signal(rows, full: bool, repeat: int) -> None:
     from pycaputo.differentiation import diff
     from pycaputo.grid import make_uniform_points
 
-    n_peer = N if full else 6_000
-    p = make_uniform_points(n_peer, 0.0, (n_peer - 1) * H)
-    t0 = time.perf_counter()
-    theirs = diff(pcc.L1(0.9), np.sin(p.x), p)
-    t_peer = (time.perf_counter() - t0) * (N / n_peer) ** 2
+    def peer(n: int):
+        p = make_uniform_points(n, 0.0, (n - 1) * H)
+        return diff(pcc.L1(0.9), np.sin(p.x), p)
+
+    t_peer, theirs, n_peer, note = _baseline_time(peer, 3_000, full)
     err_peer = np.max(np.abs(theirs[1:] - exact[1:n_peer]))
     err_ours_n = np.max(np.abs(ours[1:n_peer] - exact[1:n_peer]))
     diff_ = np.max(np.abs(theirs[1:] - ours[1:n_peer]))
-    note = "measured" if full else f"extrapolated from n={n_peer} x (N/n)^2"
     rows.append(
         ("whole-signal L1 Caputo 0.9, n=45,000", t_ours * 1e3, "ms", t_peer * 1e3,
          t_peer / t_ours, f"pycaputo L1 {note}; target >= 100x")
@@ -177,19 +202,18 @@ def bench_fode(rows, full: bool, repeat: int) -> None:
         from pycaputo.derivatives import CaputoDerivative as D
         from pycaputo.fode import caputo as pfc
 
-        n_peer = N if full else 4_500
-        stepper = pfc.PECE(
-            ds=(D(a),),
-            control=make_fixed_controller(H, tstart=0.0, nsteps=n_peer),
-            source=lambda t, y: -y,
-            y0=(np.array([1.0]),),
-            corrector_iterations=1,
-        )
-        t0 = time.perf_counter()
-        theirs = fracevolve(stepper, dtinit=H)
-        peer_t = (time.perf_counter() - t0) * (N / n_peer) ** 2
+        def peer(n: int):
+            stepper = pfc.PECE(
+                ds=(D(a),),
+                control=make_fixed_controller(H, tstart=0.0, nsteps=n),
+                source=lambda t, y: -y,
+                y0=(np.array([1.0]),),
+                corrector_iterations=1,
+            )
+            return fracevolve(stepper, dtinit=H)
+
+        peer_t, theirs, n_peer, note = _baseline_time(peer, 2_250, full)
         d = np.max(np.abs(np.asarray(theirs.y).ravel() - sol.y[: n_peer + 1]))
-        note = "measured" if full else f"extrapolated from {n_peer} steps x (N/n)^2"
         rows.append(
             ("FODE PECE D^0.9 y=-y, 45,000 steps (njit f)", t_nb, "s", peer_t, peer_t / t_nb,
              f"pycaputo PECE {note}; target >= 35x, < 1 s")

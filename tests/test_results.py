@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from telecrane.results import TIMESERIES_COLUMNS, SimulationResult
+from telecrane.results import TIMESERIES_COLUMNS, ResultFileError, SimulationResult
 
 
 def _random_result(rng, n=257, status="ok") -> SimulationResult:
@@ -28,14 +28,16 @@ def _random_result(rng, n=257, status="ok") -> SimulationResult:
     )
 
 
-@pytest.mark.parametrize("parquet", [True, False])
-def test_save_load_round_trip_is_exact(tmp_path, parquet):
+@pytest.mark.parametrize("formats", [("parquet",), ("csv",), ("parquet", "csv")])
+def test_save_load_round_trip_is_exact(tmp_path, formats):
     rng = np.random.default_rng(1)
     res = _random_result(rng, status="diverged")
-    res.save(tmp_path, parquet=parquet)
-    assert (tmp_path / "timeseries.parquet").exists() == parquet
-    header = (tmp_path / "timeseries.csv").read_text().splitlines()[0].split(",")
-    assert header == list(TIMESERIES_COLUMNS)
+    res.save(tmp_path, formats=formats)
+    assert (tmp_path / "timeseries.parquet").exists() == ("parquet" in formats)
+    assert (tmp_path / "timeseries.csv").exists() == ("csv" in formats)
+    if "csv" in formats:
+        header = (tmp_path / "timeseries.csv").read_text().splitlines()[0].split(",")
+        assert header == list(TIMESERIES_COLUMNS)
     back = SimulationResult.load(tmp_path)
     for name in ("t", "x", "u", "ref", "e", "Lhat"):
         a, b = getattr(res, name), getattr(back, name)
@@ -50,10 +52,10 @@ def test_save_load_round_trip_is_exact(tmp_path, parquet):
 
 
 def test_csv_only_load_is_exact(tmp_path):
-    """A person's CSV alone (Parquet deleted) still reloads bit for bit (17 digits)."""
+    """A person's CSV alone (formats=("csv",)) reloads bit for bit (17 digits)."""
     res = _random_result(np.random.default_rng(2))
-    res.save(tmp_path)
-    (tmp_path / "timeseries.parquet").unlink()
+    res.save(tmp_path, formats=("csv",))
+    assert not (tmp_path / "timeseries.parquet").exists()
     back = SimulationResult.load(tmp_path)
     assert np.array_equal(res.x, back.x), np.max(np.abs(res.x - back.x))
     assert np.isnan(back.t_fail)
@@ -66,7 +68,9 @@ def test_labels_and_bad_shapes():
     with pytest.raises(KeyError, match="valid names"):
         res.output("alpha")
     frame = res.to_frame()
-    assert list(frame.columns) == list(TIMESERIES_COLUMNS)
+    assert frame.index.name == "t" and np.array_equal(frame.index.to_numpy(), res.t)
+    assert list(frame.columns) == list(TIMESERIES_COLUMNS[1:])
+    assert list(frame.reset_index().columns) == list(TIMESERIES_COLUMNS)
     with pytest.raises(ValueError, match=r"expected shape \(5, 10\)"):
         SimulationResult(t=res.t, x=res.x[:, :9], u=res.u, ref=res.ref, e=res.e, Lhat=res.Lhat)
     with pytest.raises(ValueError, match="status"):
@@ -78,5 +82,5 @@ def test_labels_and_bad_shapes():
 def test_load_missing_folder_and_files(tmp_path):
     with pytest.raises(FileNotFoundError):
         SimulationResult.load(tmp_path / "nope")
-    with pytest.raises(FileNotFoundError, match="timeseries"):
+    with pytest.raises(ResultFileError, match=r"result\.json: missing"):
         SimulationResult.load(tmp_path)

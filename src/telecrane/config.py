@@ -47,6 +47,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from telecrane.errors import ConfigError
+from telecrane.validation import compatible, short, type_name
 
 if TYPE_CHECKING:  # pragma: no cover
     from telecrane.scenario import Scenario
@@ -68,6 +69,8 @@ PRESET_KEYS: tuple[str, ...] = ("controller", "alpha", "disturbance", "uncertain
 DISTURBANCES: tuple[str, ...] = ("none", "wind", "wind+faults")
 #: Top-level keys that belong to the file, not to the Scenario.
 FILE_KEYS: tuple[str, ...] = ("format", "description", "preset", "unset")
+#: Fields a file without ``[preset]`` must give (or list in ``unset``): what defines the case.
+RESOLVED_REQUIRED: tuple[str, ...] = ("name", "controller", "wind", "faults")
 #: The file-format version written by :func:`dump_scenario`.
 FORMAT_VERSION = 1
 
@@ -87,13 +90,18 @@ def _resolve_path(path_or_name: str | Path) -> tuple[str, str]:
     name = str(path_or_name)
     names = shipped_scenarios()
     is_path = isinstance(path_or_name, Path) or p.suffix == ".toml" or len(p.parts) > 1
-    if is_path or (name not in names and p.is_file()):
+    if is_path or (name not in names and (p.is_file() or p.is_dir())):
+        if p.is_dir():
+            raise ConfigError(
+                f"scenario file {str(p)!r} is a folder, not a file; give the path of a .toml "
+                "file inside it (e.g. the scenario.toml of a result folder)"
+            )
         if not p.is_file():
             raise ConfigError(
                 f"scenario file {str(p)!r} does not exist; give the path of a .toml file or the "
                 f"name of a shipped scenario: {names}"
             )
-        return str(p), p.read_text(encoding="utf-8")
+        return str(p), read_text_file(p, "scenario file")
     if name not in names:
         raise ConfigError(
             f"unknown scenario {name!r}: expected a path to a .toml file or one of the shipped "
@@ -101,6 +109,31 @@ def _resolve_path(path_or_name: str | Path) -> tuple[str, str]:
         )
     res = resources.files("telecrane.scenarios").joinpath(f"{name}.toml")
     return f"{name} (shipped: scenarios/{name}.toml)", res.read_text(encoding="utf-8")
+
+
+def read_text_file(path: str | Path, what: str = "file") -> str:
+    """Read a UTF-8 text file (a leading byte-order mark is accepted and dropped).
+
+    Raises
+    ------
+    ConfigError
+        The file is not UTF-8 text (e.g. Latin-1): the message names the file, the line and
+        column of the first bad byte, and the fix. OS errors (permission, a folder) propagate
+        as :class:`OSError` carrying the file name.
+    """
+    p = Path(path)
+    data = p.read_bytes()
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        start = exc.start + (3 if data.startswith(b"\xef\xbb\xbf") else 0)
+        before = data[:start]
+        line = before.count(b"\n") + 1
+        col = start - (before.rfind(b"\n") + 1) + 1
+        raise ConfigError(
+            f"{what} {str(p)!r}: not UTF-8 text (byte 0x{data[start]:02x} at line {line}, "
+            f"column {col}); save the file as UTF-8 (e.g. from Latin-1: iconv -f latin1 -t utf-8)"
+        ) from None
 
 
 def load_scenario(path_or_name: str | Path) -> Scenario:
@@ -171,13 +204,44 @@ def scenario_from_mapping(doc: Mapping[str, Any], source: str = "<mapping>") -> 
     for dotted in unset:
         _apply_unset(merged, dotted, source)
     try:
-        return Scenario.from_dict(merged)
+        scn = Scenario.from_dict(merged)
+        if preset is None:
+            _check_complete(doc, unset, source)
+        return scn
     except ConfigError as exc:
         raise ConfigError(f"{source}: {exc}") from None
     except (ValueError, TypeError, KeyError) as exc:
         # Validation errors of the parameter dataclasses (ModelError, plain ValueError) are
         # passed on with the file name; they name the field themselves.
         raise ConfigError(f"{source}: {type(exc).__name__}: {exc}") from None
+
+
+def _check_complete(doc: Mapping[str, Any], unset: list[str], source: str) -> None:
+    """A file without ``[preset]`` is a *resolved* scenario: it must say what it runs.
+
+    An empty or comment-only file, or a ``[controller]`` table alone, would otherwise run as
+    "paper" without the paper's wind and faults (silently). Such a file must give the fields
+    that define the case, :data:`RESOLVED_REQUIRED` (``wind``/``faults`` may be listed in
+    ``unset``, as :func:`dump_scenario` does); the other fields take the defaults of
+    :class:`~telecrane.scenario.Scenario`. Otherwise it is refused, naming what is missing
+    and the two ways to fix it.
+    """
+    given = set(doc) | {u.split(".")[0] for u in unset}
+    missing = [k for k in RESOLVED_REQUIRED if k not in given]
+    if not missing:
+        return
+    if not doc:
+        head = "the file sets nothing (it is empty or holds only comments/format/description)"
+    else:
+        head = (
+            f"a file without a [preset] table is a resolved scenario and must give {missing} "
+            "(wind/faults may be listed in unset = [...])"
+        )
+    raise ConfigError(
+        f"{source}: {head}. Add a [preset] table to start from the paper's Section 4.1 "
+        '(e.g. [preset] controller = "nfoc", disturbance = "wind+faults"; the other fields '
+        "are then the paper's), or write a complete file with telecrane.config.dump_scenario"
+    )
 
 
 def _validate_preset(preset: Any, source: str) -> dict[str, Any]:
@@ -286,55 +350,9 @@ def _crane_param_names() -> list[str]:
     return [f.name for f in dataclasses.fields(CraneParams)]
 
 
-def _tname(v: Any) -> str:
-    if isinstance(v, bool):
-        return "boolean"
-    if isinstance(v, int):
-        return "integer"
-    if isinstance(v, float):
-        return "float"
-    if isinstance(v, str):
-        return "string"
-    if isinstance(v, list | tuple):
-        return "array"
-    if isinstance(v, Mapping):
-        return "table"
-    if v is None:
-        return "none"
-    return type(v).__name__
-
-
-def _compatible(base: Any, new: Any) -> bool:
-    """Whether ``new`` may replace ``base`` (same TOML type; an integer may replace a float)."""
-    if base is None:
-        return True
-    if isinstance(base, bool):
-        return isinstance(new, bool)
-    if isinstance(base, int):
-        return isinstance(new, int) and not isinstance(new, bool)
-    if isinstance(base, float):
-        return isinstance(new, int | float) and not isinstance(new, bool)
-    if isinstance(base, str):
-        return isinstance(new, str)
-    if isinstance(base, list | tuple):
-        if not isinstance(new, list | tuple):
-            return False
-        flat_b, flat_n = _flatten(base), _flatten(new)
-        if flat_b and all(isinstance(b, int | float) and not isinstance(b, bool) for b in flat_b):
-            return all(isinstance(x, int | float) and not isinstance(x, bool) for x in flat_n)
-        return True
-    if isinstance(base, Mapping):
-        return isinstance(new, Mapping)
-    return True
-
-
-def _flatten(v: Any) -> list:
-    if isinstance(v, list | tuple):
-        out = []
-        for x in v:
-            out.extend(_flatten(x))
-        return out
-    return [v]
+# The type check is shared with the API, sweeps and tuning (telecrane.validation).
+_tname = type_name
+_compatible = compatible
 
 
 def _merge_strict(base: dict, new: Mapping, source: str, path: str) -> dict:
@@ -384,9 +402,7 @@ def merge_overrides(
     return _merge_strict(dict(base), nested, source, path="")
 
 
-def _short(v: Any) -> str:
-    r = repr(v)
-    return r if len(r) <= 60 else r[:57] + "..."
+_short = short
 
 
 def _apply_unset(d: dict, dotted: str, source: str) -> None:

@@ -2,8 +2,9 @@
 
 A report is a list of blocks (:class:`Heading`, :class:`Para`, :class:`Table`,
 :class:`Figure`, :class:`Bullets`). :func:`render_markdown` writes figures as relative links;
-:func:`render_html` embeds them as base64 PNG so the HTML file stands alone. Tables are written
-without optional dependencies (pandas' ``to_markdown`` needs ``tabulate``).
+:func:`render_html` renders that Markdown with markdown-it-py (anchors, a table of contents,
+Unicode math; :mod:`telecrane.report_html`) and embeds the figures as base64 so the HTML file
+stands alone. Tables are written without pandas' ``to_markdown`` (it needs ``tabulate``).
 
 This module only formats; the numbers and the sentences that explain them are computed by
 :mod:`telecrane.reproduce` from the runs.
@@ -11,8 +12,6 @@ This module only formats; the numbers and the sentences that explain them are co
 
 from __future__ import annotations
 
-import base64
-import html
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -151,65 +150,15 @@ def _rel(p: Path, base: Path) -> str:
         return Path(p).as_posix()
 
 
-def _inline_html(text: str) -> str:
-    """Escape text and turn ``code`` and **bold** spans into HTML."""
-    s = html.escape(text)
-    parts = s.split("`")
-    s = "".join(f"<code>{p}</code>" if i % 2 else p for i, p in enumerate(parts))
-    parts = s.split("**")
-    return "".join(f"<strong>{p}</strong>" if i % 2 else p for i, p in enumerate(parts))
-
-
-_CSS = """
-body { font-family: system-ui, -apple-system, Segoe UI, Roboto, sans-serif; max-width: 1100px;
-       margin: 2em auto; padding: 0 1em; line-height: 1.45; color: #222; }
-table { border-collapse: collapse; margin: 0.8em 0; font-size: 0.88em; }
-th, td { border: 1px solid #bbb; padding: 3px 7px; text-align: right; }
-th { background: #eee; } td:first-child, th:first-child { text-align: left; }
-figure { margin: 1.2em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
-figcaption { font-style: italic; font-size: 0.9em; }
-code { background: #f4f4f4; padding: 0 3px; }
-.note { font-size: 0.85em; color: #555; }
-"""
-
-
 def render_html(blocks: Sequence[Block], title: str) -> str:
-    """Render blocks as one self-contained HTML page (figures embedded as base64 PNG)."""
-    out = [
-        "<!DOCTYPE html>",
-        '<html lang="en"><head><meta charset="utf-8">',
-        f"<title>{html.escape(title)}</title>",
-        f"<style>{_CSS}</style></head><body>",
-    ]
-    for b in blocks:
-        if isinstance(b, Heading):
-            lvl = min(max(b.level, 1), 6)
-            out.append(f"<h{lvl}>{_inline_html(b.text)}</h{lvl}>")
-        elif isinstance(b, Para):
-            out.append(f"<p>{_inline_html(b.text)}</p>")
-        elif isinstance(b, Bullets):
-            out.append("<ul>" + "".join(f"<li>{_inline_html(i)}</li>" for i in b.items) + "</ul>")
-        elif isinstance(b, Table):
-            rows = []
-            if b.caption:
-                rows.append(f"<caption><strong>{_inline_html(b.caption)}</strong></caption>")
-            rows.append("<tr>" + "".join(f"<th>{_inline_html(h)}</th>" for h in b.header) + "</tr>")
-            for r in b.rows:
-                rows.append("<tr>" + "".join(f"<td>{_inline_html(c)}</td>" for c in r) + "</tr>")
-            out.append("<table>" + "".join(rows) + "</table>")
-            for note in b.notes:
-                out.append(f'<p class="note">{_inline_html(note)}</p>')
-        elif isinstance(b, Figure):
-            data = base64.b64encode(Path(b.png).read_bytes()).decode("ascii")
-            out.append(
-                f'<figure><img alt="{html.escape(b.caption)}" '
-                f'src="data:image/png;base64,{data}"><figcaption>'
-                f"{_inline_html(b.caption)}</figcaption></figure>"
-            )
-        else:  # pragma: no cover
-            raise TypeError(f"render_html: unknown block {type(b).__name__}")
-    out.append("</body></html>")
-    return "\n".join(out) + "\n"
+    """Render blocks as one self-contained HTML page (figures embedded as base64 data).
+
+    The Markdown of each block goes through markdown-it-py; headings get anchors, a table of
+    contents follows the title, plain-text math is set in Unicode (:mod:`telecrane.report_html`).
+    """
+    from telecrane.report_html import render_page
+
+    return render_page(blocks, title)
 
 
 def table_to_csv_rows(t: Table) -> list[list[str]]:
@@ -564,6 +513,15 @@ def _explain_estimator(an: Any) -> list[Block]:
             "the network hardly moves. Measured, not assumed:"
         ),
         Bullets(tuple(items)),
+        Para(
+            "An estimator that works is telecrane's own variant `nfoc-robust`: the same "
+            "fractional sliding law with an RBF network normalised over the operating envelope "
+            "and adapted from the prediction error of the measured rates. Its fair comparison "
+            "with the printed NFOC and with robustly tuned SMC and PID, on held-out draws of "
+            "stiffness, payload, damping, wind and fault sizes, is "
+            "`telecrane compare paper_uncertainty --out DIR` (see `docs/compare.md` and "
+            "`docs/controllers.md`). This report keeps the paper's design and its numbers."
+        ),
     ]
 
 
@@ -798,6 +756,29 @@ def _explain_literal(an: Any) -> list[Block]:
     ]
 
 
+#: Where each figure of the reproduction goes (by the stem's prefix): beside the table or the
+#: explanation that cites it. A figure not listed goes to "Other figures" at the end.
+_FIGURE_PLACES = {
+    "fig02": "table3",
+    "fig03": "table3",
+    "fig04": "table3",
+    "fig05": "table3",
+    "fig06": "table3",
+    "fig07": "table3",
+    "fig08": "table3",
+    "fig09": "table3",
+    "fig12": "table4",
+    "fig13": "table4",
+    "fig16": "closed_form",
+    "fig15": "wind_faults",
+    "fig10": "estimator",
+    "fig11": "sensitivity",
+    "fig11b": "sensitivity",
+    "fig14": "literal",
+    "anim": "table3",  # the animation of the NFOC alpha = 0.9 run with wind and faults
+}
+
+
 def paper_report(an: Any) -> list[Block]:
     """The blocks of ``report.md`` / ``report.html`` for one reproduction."""
     from telecrane import __version__
@@ -837,27 +818,38 @@ def paper_report(an: Any) -> list[Block]:
                 + "; ".join(f"`{o.id}`: {o.message.splitlines()[0]}" for o in errors)
             )
         )
+    figs: dict[str, list[Block]] = {}
+    for stem, caption, png, svg in an.figures:
+        place = _FIGURE_PLACES.get(stem.split("_", 1)[0], "other")
+        figs.setdefault(place, []).append(Figure(png, caption, svg))
     blocks += comparison_blocks(an, 3)
+    blocks += figs.pop("table3", [])
     blocks += comparison_blocks(an, 4, definitions=False)
-    blocks.append(Heading("Figures", 2))
-    for _stem, caption, png, svg in an.figures:
-        blocks.append(Figure(png, caption, svg))
+    blocks += figs.pop("table4", [])
+    blocks.append(Heading("Differences from the paper, explained", 2))
+    for place, explain in (
+        ("closed_form", _explain_closed_form),
+        ("settling", _explain_settling),
+        ("wind_faults", _explain_wind_faults),
+        ("estimator", _explain_estimator),
+        ("pid_smc", _explain_pid_smc),
+        ("sensitivity", _explain_sensitivity),
+        ("literal", _explain_literal),
+    ):
+        blocks += explain(an)
+        blocks += figs.pop(place, [])
+    if figs or an.missing_figures:
+        blocks.append(Heading("Other figures", 2))
+        blocks += [f for group in figs.values() for f in group]
     if an.missing_figures:
         blocks.append(Para("Figures not drawn: " + "; ".join(an.missing_figures)))
-    blocks.append(Heading("Differences from the paper, explained", 2))
-    blocks += _explain_closed_form(an)
-    blocks += _explain_settling(an)
-    blocks += _explain_wind_faults(an)
-    blocks += _explain_estimator(an)
-    blocks += _explain_pid_smc(an)
-    blocks += _explain_sensitivity(an)
-    blocks += _explain_literal(an)
     blocks += [
         Heading("Files", 2),
         Bullets(
             (
-                "`runs/<id>/timeseries.csv` (+ `.parquet`): t, the ten states, the inputs, the "
-                "sliding variables and Lhat of every run (SI units, angles in rad)",
+                "`runs/<id>/timeseries.parquet`: t, the ten states, the inputs, the sliding "
+                "variables and Lhat of every run (SI units, angles in rad, units in the schema; "
+                "read with `telecrane.results.SimulationResult.load`, which checks it whole)",
                 "`runs/<id>/scenario.toml`, `scenario.json`: the resolved configuration (load with "
                 "`telecrane.config.load_scenario` or `telecrane simulate FILE`)",
                 "`runs/<id>/metrics.json`, `tables/run_metrics.csv`: every metric of every run",

@@ -33,19 +33,25 @@ import csv
 import json
 import math
 import os
-import shutil
 import time
 import traceback
-from collections import deque
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from telecrane._reproduce_io import (
+    OUTCOME_FILE,
+    check_ts,
+    reusable_runs,
+    run_pool,
+    settings_changes,
+)
 from telecrane.errors import ConfigError
+from telecrane.outdir import FolderLock, atomic_write_text
 
 __all__ = [
     "MARKER",
@@ -279,33 +285,52 @@ def resolve_scenario(spec: RunSpec, Ts: float | None = None):
 # Output folder
 # --------------------------------------------------------------------------------------------
 def prepare_output(out: str | Path, force: bool) -> Path:
-    """Create the output folder; refuse to mix with old results unless ``force``.
+    """Create the output folder; never mix with unrelated files.
 
     An existing non-empty folder without the :data:`MARKER` of an earlier reproduction is
     always refused (so a mistyped path never deletes unrelated files, and ``--force`` is not
-    suggested where it would not help). One with the marker is refused without ``force`` and
-    deleted completely with it.
+    suggested where it would not help). One with the marker is kept for a resume (its
+    complete runs are reused, see :func:`reproduce`) without ``force``, and emptied with it
+    (all but the lock file of :class:`telecrane.outdir.FolderLock`, which the caller holds).
     """
+    from telecrane.outdir import remove_contents
+
     p = Path(out)
-    if p.exists() and not p.is_dir():
-        raise FileExistsError(f"{p} exists and is not a folder; choose another --out")
-    if p.is_dir() and any(p.iterdir()):
-        # The marker is checked first: --force is only suggested where it would work.
-        if not (p / MARKER).exists():
-            raise FileExistsError(
-                f"{p} is not empty and was not written by telecrane reproduce (no {MARKER} "
-                "file): it holds other files, which are never replaced (not even with --force). "
-                "Choose another --out (a new or empty folder)"
-            )
-        if not force:
-            raise FileExistsError(
-                f"{p} holds an earlier reproduction; re-run with --force to replace it "
-                "completely, or choose another --out"
-            )
-        shutil.rmtree(p)
+    if _check_output(p) and force:
+        remove_contents(p)
     p.mkdir(parents=True, exist_ok=True)
     (p / MARKER).write_text(json.dumps({"written_by": "telecrane reproduce"}) + "\n")
     return p
+
+
+def _check_output(p: Path) -> bool:
+    """Refuse a file or a foreign non-empty folder; True if ``p`` holds a reproduction."""
+    from telecrane.outdir import check_writable, is_empty
+
+    if p.exists() and not p.is_dir():
+        raise FileExistsError(f"{p} exists and is not a folder; choose another --out")
+    check_writable(p, "--out")
+    if is_empty(p):
+        return False
+    # The marker is checked first: --force is only suggested where it would work.
+    if not (p / MARKER).exists():
+        raise FileExistsError(
+            f"{p} is not empty and was not written by telecrane reproduce (no {MARKER} "
+            "file): it holds other files, which are never replaced (not even with --force). "
+            "Choose another --out (a new or empty folder)"
+        )
+    return True
+
+
+def _resolvable(plan: Sequence[RunSpec]) -> list:
+    """The scenarios of the plan at their own period (those that resolve; see reproduce)."""
+    out = []
+    for spec in plan:
+        try:
+            out.append(resolve_scenario(spec))
+        except (ConfigError, ValueError, TypeError, ImportError):
+            continue
+    return out
 
 
 # --------------------------------------------------------------------------------------------
@@ -334,12 +359,8 @@ def _run_worker(run_id: str, scn_dict: dict, run_dir: str, engine: str) -> dict:
 
         scn = Scenario.from_dict(scn_dict)
         res = simulate(scn, engine=engine)
-        d = Path(run_dir)
-        res.save(d)
-        dump_scenario(scn, d / "scenario.toml", description=f"telecrane reproduce run {run_id}")
         m = {k: (None if not math.isfinite(v) else v) for k, v in summary(res).items()}
-        (d / "metrics.json").write_text(json.dumps(m, indent=2) + "\n")
-        return {
+        outcome = {
             "id": run_id,
             "status": res.status,
             "message": res.message,
@@ -347,6 +368,19 @@ def _run_worker(run_id: str, scn_dict: dict, run_dir: str, engine: str) -> dict:
             "sim_time": float(res.wall_time),
             "wall_time": time.perf_counter() - t0,
         }
+        # One atomic commit (SimulationResult.save): after Ctrl-C or a crash the run folder
+        # is whole or absent, and a resume reuses it only when whole.
+        res.save(
+            Path(run_dir),
+            extra_files={
+                "scenario.toml": lambda path: dump_scenario(
+                    scn, path, description=f"telecrane reproduce run {run_id}"
+                ),
+                "metrics.json": json.dumps(m, indent=2) + "\n",
+                OUTCOME_FILE: json.dumps(_json_safe(outcome), indent=1) + "\n",
+            },
+        )
+        return outcome
     except Exception as exc:  # a failed run is reported and does not stop the others
         tb = traceback.format_exc(limit=6)
         return {
@@ -417,30 +451,19 @@ def _execute(
                 record(spec, r)
                 prog.advance(overall)
             return outcomes
-        pending = deque(jobs)
-        running: dict[Any, tuple[RunSpec, int]] = {}
-        with ProcessPoolExecutor(max_workers=workers) as ex:
-            while pending or running:
-                while pending and len(running) < workers:
-                    spec, d = pending.popleft()
-                    fut = ex.submit(_run_worker, spec.id, d, str(runs_dir / spec.id), engine)
-                    # The compiled simulation is one call without intermediate reports, so a
-                    # run's bar pulses while it runs and fills when it ends.
-                    running[fut] = (spec, prog.add_task(spec.id, total=None))
-                done, _ = wait(list(running), timeout=0.25, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    spec, task = running.pop(fut)
-                    try:
-                        r = fut.result()
-                    except Exception as exc:  # e.g. a worker killed by the OS
-                        r = {
-                            "id": spec.id,
-                            "status": "error",
-                            "message": f"worker failed: {type(exc).__name__}: {exc}",
-                        }
-                    prog.update(task, total=1, completed=1, visible=False)
-                    record(spec, r)
-                    prog.advance(overall)
+        calls = [(spec.id, d, str(runs_dir / spec.id), engine) for spec, d in jobs]
+        bars: dict[int, Any] = {}
+        # Workers ignore SIGINT: Ctrl-C stops the pool here, once (no worker tracebacks).
+        for event, i, r in run_pool(_run_worker, calls, workers):
+            spec = jobs[i][0]
+            if event == "start":
+                # The compiled simulation is one call without intermediate reports, so a
+                # run's bar pulses while it runs and fills when it ends.
+                bars[i] = prog.add_task(spec.id, total=None)
+                continue
+            prog.update(bars[i], total=1, completed=1, visible=False)
+            record(spec, {"id": spec.id, **(r or {})})
+            prog.advance(overall)
     return outcomes
 
 
@@ -555,6 +578,8 @@ class ReproduceSummary:
     wall_time: float = float("nan")
     quick: bool = False
     timings: dict[str, float] = field(default_factory=dict)
+    resumed: int = 0
+    """Runs found complete in the folder and reused (not run again)."""
 
     @property
     def n_failed(self) -> int:
@@ -605,8 +630,6 @@ def reproduce(
         raise ConfigError(f"reproduce: engine must be 'compiled' or 'numpy', got {engine!r}")
     if Ts is None and quick:
         Ts = QUICK_TS
-    if Ts is not None and not (isinstance(Ts, int | float) and Ts > 0):
-        raise ConfigError(f"reproduce: Ts must be a period > 0 s, got {Ts!r}")
     if workers is None:
         workers = max(1, os.cpu_count() or 1)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
@@ -618,10 +641,34 @@ def reproduce(
         if bad:
             raise ConfigError(f"reproduce: unknown group(s) {bad}; valid: {valid_groups}")
         plan = [s for s in plan if s.group == "main" or s.group in groups]
+    check_ts(Ts, _resolvable(plan))  # before anything is written
+    _check_output(Path(out))  # before the lock file is made in it
+    with FolderLock(out, "--out"):
+        return _reproduce_locked(
+            out, plan, quick, force, workers, progress, engine, docs_figures, Ts, console,
+            t_start,
+        )  # fmt: skip
+
+
+def _reproduce_locked(
+    out: str | Path,
+    plan: list[RunSpec],
+    quick: bool,
+    force: bool,
+    workers: int,
+    progress: bool,
+    engine: str,
+    docs_figures: str | Path | None,
+    Ts: float | None,
+    console: Any,
+    t_start: float,
+) -> ReproduceSummary:
+    """:func:`reproduce` once ``out`` is locked: prepare, resume, run, analyse, write."""
+    from telecrane.provenance import provenance
 
     out_dir = prepare_output(out, force)
     runs_dir = out_dir / "runs"
-    runs_dir.mkdir()
+    runs_dir.mkdir(exist_ok=True)
 
     # Resolve every scenario first: a bad run specification is reported, not fatal.
     jobs, outcomes = [], {}
@@ -637,17 +684,22 @@ def reproduce(
         "workers": workers,
         "runs": [{**asdict(s), "scenario": d} for s, d in jobs],
         "unresolved": {k: v.message for k, v in outcomes.items()},
+        "provenance": provenance(),
     }
-    (out_dir / "reproduce.json").write_text(json.dumps(_json_safe(config), indent=1) + "\n")
+    done = _resume(out_dir, runs_dir, config, jobs)
+    outcomes.update(done)
+    todo = [(s, d) for s, d in jobs if s.id not in done]
+    atomic_write_text(out_dir / "reproduce.json", json.dumps(_json_safe(config), indent=1) + "\n")
     if progress:
         console.print(
-            f"[bold]telecrane reproduce[/]: {len(jobs)} runs on {workers} process(es), "
+            f"[bold]telecrane reproduce[/]: {len(todo)} runs on {workers} process(es), "
             f"Ts = {Ts if Ts is not None else 'scenario default (1 ms)'}"
             f"{' (quick)' if quick else ''} -> {out_dir}"
+            + (f" ({len(done)} complete runs resumed)" if done else "")
         )
     timings: dict[str, float] = {"resolve": time.perf_counter() - t_start}
     t0 = time.perf_counter()
-    outcomes.update(_execute(jobs, runs_dir, workers, engine, progress, console))
+    outcomes.update(_execute(todo, runs_dir, workers, engine, progress, console))
     timings["runs"] = time.perf_counter() - t0
 
     files = analyse_and_write(
@@ -664,11 +716,47 @@ def reproduce(
     summary = ReproduceSummary(out_dir, outcomes, files, time.perf_counter() - t_start, quick)
     summary.timings = dict(timings, total=summary.wall_time)
     config["timings_s"] = summary.timings
-    (out_dir / "reproduce.json").write_text(json.dumps(_json_safe(config), indent=1) + "\n")
+    summary.resumed = len(done)
+    atomic_write_text(out_dir / "reproduce.json", json.dumps(_json_safe(config), indent=1) + "\n")
     _write_summary_csv(out_dir / "summary.csv", plan, outcomes)
     if progress:
         _print_summary(console, plan, outcomes, summary)
     return summary
+
+
+def _resume(
+    out_dir: Path, runs_dir: Path, config: dict, jobs: Sequence[tuple[RunSpec, dict]]
+) -> dict[str, RunOutcome]:
+    """The outcomes of the runs an earlier reproduction in ``out_dir`` completed (resume).
+
+    Refused, naming the changed settings, when ``reproduce.json`` records other settings
+    (``--ts``, ``--quick``, ``--engine``, another run list); runs whose saved scenario differs
+    from this one's are redone (:func:`telecrane._reproduce_io.reusable_runs`).
+    """
+    path = out_dir / "reproduce.json"
+    if path.exists():
+        try:
+            old = json.loads(path.read_text(encoding="utf-8"))
+        except (ValueError, OSError):
+            old = {}  # written atomically, so only a hand can break it: reuse no settings
+        changes = settings_changes(old, _json_safe(config)) if isinstance(old, dict) else []
+        if changes:
+            raise ConfigError(
+                f"{out_dir} holds a reproduction with other settings ({'; '.join(changes)}); "
+                "re-run with --force to replace it, or choose another --out"
+            )
+    found = reusable_runs(runs_dir, jobs)
+    return {
+        rid: RunOutcome(
+            id=rid,
+            status=r["status"],
+            message=r.get("message", ""),
+            t_fail=float("nan") if r.get("t_fail") is None else float(r["t_fail"]),
+            wall_time=float(r.get("wall_time") or float("nan")),
+            sim_time=float(r.get("sim_time") or float("nan")),
+        )
+        for rid, r in found.items()
+    }
 
 
 def _json_safe(v: Any) -> Any:
@@ -1198,7 +1286,7 @@ class Analysis:
     faults: list[dict]
     swing: list[dict]
     wind: list[dict] = field(default_factory=list)
-    figures: list[tuple[str, str, Path, Path]] = field(default_factory=list)
+    figures: list[tuple[str, str, Path, Path | None]] = field(default_factory=list)  # svg or None
     missing_figures: list[str] = field(default_factory=list)
 
 
@@ -1633,6 +1721,9 @@ def analyse_and_write(
     fdir = out_dir / "figures"
     t0 = time.perf_counter()
     make_figures(an, fdir, workers=workers)
+    from telecrane.animation import report_animation
+
+    report_animation(an, fdir)  # a small GIF of the NFOC alpha = 0.9 wind + faults run
     timings["figures"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     files: list[Path] = []
@@ -1671,15 +1762,15 @@ def analyse_and_write(
         p.write_text(md, encoding="utf-8")
         files.append(p)
     md_path = out_dir / "report.md"
-    md_path.write_text(rep.render_markdown(blocks, out_dir), encoding="utf-8")
+    atomic_write_text(md_path, rep.render_markdown(blocks, out_dir))
     html_path = out_dir / "report.html"
-    html_path.write_text(
+    atomic_write_text(
+        html_path,
         rep.render_html(blocks, "telecrane: reproduction of Tuan & Duong (2022), Section 4"),
-        encoding="utf-8",
     )
     files += [md_path, html_path]
     for _, _, png, svg in an.figures:
-        files += [png, svg]
+        files += [p for p in (png, svg) if p is not None]  # the animation has no SVG
     timings["report"] = time.perf_counter() - t0
     if docs_figures is not None:
         p = write_docs_figure(an, docs_figures)

@@ -37,6 +37,7 @@ import numpy as np
 from telecrane.crane.model import STATE_NAMES
 from telecrane.crane.params import CraneParams, ModelOptions
 from telecrane.errors import ConfigError
+from telecrane.validation import check_fields, is_number, short
 
 __all__ = [
     "DISTURBANCES",
@@ -52,6 +53,11 @@ DISTURBANCES = ("none", "wind", "wind+faults")
 #: Simulation schemes (spec section 3, "Numerics").
 MODES = ("sampled", "continuous")
 _PHI_D_MODES = ("consistent", "paper")
+#: Accepted controller periods Ts [s]: below 1 us the run is all overhead, above 1 s no crane
+#: controller samples.
+TS_RANGE = (1e-6, 1.0)
+#: Most RK4 substeps per period accepted (RK4 at h = Ts / substeps converges long before).
+MAX_SUBSTEPS = 10_000
 
 
 def _real(cls: str, name: str, value: Any) -> float:
@@ -220,6 +226,9 @@ class Scenario:
     """RK4 steps per control period."""
     t_end: float = 45.0
     """Horizon [s], a multiple of Ts."""
+    store_every: int = 1
+    """Keep every N-th control sample in the result (k = 0, N, 2N, ...; 1 = all). Storage only:
+    the run and every kept sample's value are those of the full run."""
     mode: str = "sampled"
     """'sampled' (digital controller, ZOH) or 'continuous' (integer-order controllers only)."""
     bounds: DivergenceBounds = field(default_factory=DivergenceBounds)
@@ -249,10 +258,15 @@ class Scenario:
             v = getattr(self, name)
             if v is None:
                 continue
-            arr = np.asarray(v, dtype=float) if not isinstance(v, str) else np.array([])
+            numbers = isinstance(v, list | tuple | np.ndarray) and all(
+                is_number(a) for a in np.ravel(np.asarray(v, dtype=object))
+            )
+            arr = np.asarray(v, dtype=float) if numbers else np.array([])
             if arr.shape != (size,) or not np.all(np.isfinite(arr)):
+                n_got = f" ({np.size(v)} values)" if numbers else ""
                 raise ConfigError(
-                    f"{c}.{name}: expected {size} finite numbers or None (the paper's), got {v!r}."
+                    f"{c}.{name}: expected {size} finite numbers or None (the paper's), got "
+                    f"{short(v)}{n_got}."
                 )
             object.__setattr__(self, name, tuple(float(a) for a in arr))
         if self.x0 is not None and not self.x0[3] > 0:
@@ -298,6 +312,11 @@ class Scenario:
             raise ConfigError(
                 f"{c}.Ts: expected a controller period > 0 s, got {self.Ts!r} (default 1e-3)."
             )
+        if not TS_RANGE[0] <= ts <= TS_RANGE[1]:
+            raise ConfigError(
+                f"{c}.Ts: expected {TS_RANGE[0]:g} s <= Ts <= {TS_RANGE[1]:g} s (a digital "
+                f"controller's period; the paper's is 1e-3 s), got {self.Ts!r}."
+            )
         object.__setattr__(self, "Ts", ts)
         if (
             isinstance(self.substeps, bool)
@@ -306,6 +325,11 @@ class Scenario:
         ):
             raise ConfigError(
                 f"{c}.substeps: expected an integer >= 1 (RK4 steps per Ts), got {self.substeps!r}."
+            )
+        if self.substeps > MAX_SUBSTEPS:
+            raise ConfigError(
+                f"{c}.substeps: expected at most {MAX_SUBSTEPS} RK4 steps per Ts (RK4 is "
+                f"converged long before; 1 is the default), got {self.substeps!r}."
             )
         object.__setattr__(self, "substeps", int(self.substeps))
         t_end = _real(c, "t_end", self.t_end)
@@ -318,12 +342,31 @@ class Scenario:
                 f"{c}: t_end = {t_end!r} s is not a whole number of periods Ts = {ts!r} s "
                 f"(t_end / Ts = {t_end / ts!r}); choose t_end as a multiple of Ts."
             )
+        se = self.store_every
+        if isinstance(se, bool) or not isinstance(se, int | np.integer) or not 1 <= se <= n:
+            raise ConfigError(
+                f"{c}.store_every: expected an integer 1 <= N <= t_end / Ts = {n} (keep every "
+                f"N-th sample; 1 keeps all), got {se!r}."
+            )
+        object.__setattr__(self, "store_every", int(se))
 
     def __hash__(self) -> int:
         # the uncertainty dict makes the generated field hash fail; hash the plain form instead
         import json
 
         return hash(json.dumps(self.to_dict(), sort_keys=True, default=repr))
+
+    def __repr__(self) -> str:
+        # the fields that differ from a default Scenario (nested ones in brief): telecrane._repr
+        from telecrane._repr import scenario_repr
+
+        return scenario_repr(self)
+
+    def _repr_html_(self) -> str:
+        """A small HTML table of the fields for Jupyter (nested dataclasses in brief)."""
+        from telecrane._repr import scenario_html
+
+        return scenario_html(self)
 
     # ------------------------------------------------------------------ derived
     @property
@@ -471,6 +514,9 @@ def _dc_from_dict(cls: type, d: Any, where: str) -> Any:
         )
     valid = [f.name for f in fields(cls)]
     _check_keys(f"scenario.{where}", d, valid)
+    defaults = _defaults_of(cls)
+    if defaults is not None:
+        check_fields(defaults, d, f"scenario.{where}")
     kw = {k: (tuple(_tuplify(v)) if isinstance(v, list) else v) for k, v in d.items()}
     try:
         return cls(**kw)
@@ -478,6 +524,26 @@ def _dc_from_dict(cls: type, d: Any, where: str) -> Any:
         raise ConfigError(f"scenario.{where}: {exc}") from exc
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"scenario.{where}: {exc}") from exc
+
+
+_DEFAULTS: dict[type, Any] = {}
+
+
+def _defaults_of(cls: type) -> Any:
+    """The default instance of a parameter dataclass (None if it needs arguments)."""
+    if cls not in _DEFAULTS:
+        try:
+            _DEFAULTS[cls] = cls()
+        except (TypeError, ValueError):
+            _DEFAULTS[cls] = None
+    return _DEFAULTS[cls]
+
+
+def _clip(message: str, limit: int = 500) -> str:
+    """A message cut in its middle if long (it may embed a huge value); keeps the fix at its end."""
+    if len(message) <= limit:
+        return message
+    return f"{message[: limit // 2]} ... {message[-limit // 2 + 50 :]}"
 
 
 def _tuplify(v: list) -> list:
@@ -513,12 +579,11 @@ def _controller_from_dict(d: Any) -> Any:
         raise ConfigError(f"scenario.controller.name: {exc}") from exc
     valid = ["name", *(f.name for f in fields(default_cfg) if f.name != "name")]
     _check_keys(f"scenario.controller ({name})", d, valid)
+    check_fields(default_cfg, rest, "scenario.controller")
     try:
         return make_config(name, **rest)
-    except ConfigError as exc:
-        raise ConfigError(f"scenario.controller: {exc}") from exc
     except (TypeError, ValueError) as exc:
-        raise ConfigError(f"scenario.controller: {exc}") from exc
+        raise ConfigError(_clip(f"scenario.controller: {exc}")) from None
 
 
 def _wind_cls() -> type:
@@ -613,6 +678,22 @@ def paper_scenario(
             f"paper_scenario: disturbance expected one of {list(DISTURBANCES)}, got "
             f"{disturbance!r}."
         )
+    if not isinstance(controller, str):
+        raise ConfigError(
+            f"paper_scenario: controller expected a name such as 'nfoc' or 'smc', got "
+            f"{short(controller)}."
+        )
+    if alpha is not None and not is_number(alpha):
+        raise ConfigError(
+            f"paper_scenario: alpha expected a number with 0 < alpha <= 1 (e.g. 0.9), got "
+            f"{short(alpha)} ({type(alpha).__name__}); pass a float, not a string or boolean."
+        )
+    if uncertainty is not None and not isinstance(uncertainty, dict):
+        raise ConfigError(
+            f"paper_scenario: uncertainty expected a dict of relative parameter changes such "
+            f"as {{'mp': 1.0, 'bp': -0.2}}, got {short(uncertainty)} "
+            f"({type(uncertainty).__name__})."
+        )
     scn_fields = [f.name for f in fields(Scenario) if f.name not in ("controller",)]
     scn_kw = {k: v for k, v in overrides.items() if k in scn_fields}
     ctrl_kw = {k: v for k, v in overrides.items() if k not in scn_fields}
@@ -633,7 +714,11 @@ def paper_scenario(
                 f"paper_scenario: controller {controller!r} is integer-order and takes no "
                 f"alpha; got alpha={alpha!r} (pass alpha=None or 1)."
             )
-    cfg = make_config(controller, **ctrl_kw)
+    check_fields(default_cfg, ctrl_kw, f"paper_scenario ({controller})")
+    try:
+        cfg = make_config(controller, **ctrl_kw)
+    except ConfigError as exc:
+        raise ConfigError(_clip(str(exc))) from None
     wind = faults = None
     if disturbance in ("wind", "wind+faults"):
         wind = _wind_cls()()

@@ -113,7 +113,7 @@ METHODS = ("differential_evolution", "nelder-mead", "random")
 #: Search scales of a :class:`Parameter`.
 SCALES = ("linear", "log")
 #: How the cases' scores are combined.
-AGGREGATES = ("sum", "max")
+AGGREGATES = ("sum", "max", "quantile")
 #: Metric normalisation of an :class:`Objective`.
 NORMALIZE = ("none", "baseline")
 
@@ -423,6 +423,9 @@ class Objective:
     the untuned gains' value in the same case)."""
     divergence_penalty: float = 1e3
     """P > 0: score of a case that diverges at t_end (2 P if at t = 0; 2 P for an error)."""
+    quantile: float | None = None
+    """q in (0, 1] with ``aggregate="quantile"``: the objective is the empirical q-quantile of
+    the weighted case scores (:func:`telecrane.tuning_draws.aggregate_scores`)."""
 
     def __post_init__(self) -> None:
         if not isinstance(self.terms, Mapping) or not self.terms:
@@ -465,6 +468,9 @@ class Objective:
         if not p > 0:
             raise ConfigError(f"objective.divergence_penalty: expected > 0, got {p!r}.")
         object.__setattr__(self, "divergence_penalty", p)
+        from telecrane.tuning_draws import check_quantile
+
+        object.__setattr__(self, "quantile", check_quantile(self.aggregate, self.quantile))
 
 
 # ============================================================================ metrics
@@ -682,7 +688,9 @@ class TuningProblem:
                 bad.append(status)
             rec[pre + "objective"] = score
             scores.append(case.weight * score)
-        rec["objective"] = float(sum(scores) if obj.aggregate == "sum" else max(scores))
+        from telecrane.tuning_draws import aggregate_scores
+
+        rec["objective"] = aggregate_scores(scores, obj.aggregate, obj.quantile)
         rec["status"] = "ok" if not bad else ",".join(sorted(set(bad)))
         return rec
 
@@ -862,7 +870,14 @@ def _make_mapper(workers: int):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+    from telecrane.exit_codes import ignore_sigint
+
+    # Workers leave Ctrl-C to this process (one line, exit 130; no traceback per worker).
+    pool = ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=ignore_sigint,
+    )
 
     def mapper(f, xs):
         xs = list(xs)
@@ -1051,7 +1066,14 @@ def tune(
                 drv.batch(list(rng.random((budget, n))))
             except _BudgetSpent:  # pragma: no cover - exactly budget points
                 pass
-    finally:
+    except BaseException:
+        if pool is not None:  # Ctrl-C or an error: do not wait for the queued evaluations
+            procs = list((getattr(pool, "_processes", None) or {}).values())
+            pool.shutdown(wait=False, cancel_futures=True)
+            for proc in procs:
+                proc.terminate()
+        raise
+    else:
         if pool is not None:
             pool.shutdown()
 
@@ -1093,11 +1115,11 @@ def tune(
 
 
 # ============================================================================ the TOML spec
-_TOP_KEYS = ("description", "tune", "base", "parameters", "objective", "cases")
+_TOP_KEYS = ("description", "tune", "base", "parameters", "objective", "cases", "draws")
 _TUNE_KEYS = ("name", "method", "budget", "seed", "workers", "popsize")
 _BASE_KEYS = ("scenario", "controller", "alpha", "disturbance", "uncertainty", "set")
 _PARAM_KEYS = ("low", "high", "scale")
-_OBJ_KEYS = ("terms", "aggregate", "normalize", "divergence_penalty")
+_OBJ_KEYS = ("terms", "aggregate", "normalize", "divergence_penalty", "quantile")
 _CASE_KEYS = ("weight", "disturbance", "uncertainty", "set")
 
 
@@ -1121,6 +1143,8 @@ class TuningSpec:
     """Differential evolution's population (None: default)."""
     description: str = ""
     """Free text from the file."""
+    draws: Any = None
+    """The :class:`telecrane.tuning_draws.DrawCases` of a ``[draws]`` table (None: [cases])."""
 
 
 def _keys(where: str, table: Any, valid: Sequence[str]) -> dict:
@@ -1271,9 +1295,21 @@ def parse_tuning_spec(
             f"{', '.join(METRICS)}."
         )
     cases = []
-    ctab = d.get("cases", {"nominal": {}})
-    if not isinstance(ctab, Mapping) or not ctab:
+    draws = None
+    if "draws" in d:
+        from telecrane.tuning_draws import parse_draws
+
+        if "cases" in d:
+            raise ConfigError(
+                f"{source}: [draws] and [cases] both given; the draws are the cases of a robust "
+                "tuning. Keep one of them."
+            )
+        draws = parse_draws(d["draws"], base, f"{source}: [draws]")
+    ctab = d.get("cases", {"nominal": {}}) if draws is None else {}
+    if not isinstance(ctab, Mapping) or (not ctab and draws is None):
         raise ConfigError(f"{source}: [cases] expected a table of named cases, got {ctab!r}.")
+    if draws is not None:
+        cases.extend(draws.cases)
     for cname, spec in ctab.items():
         where = f"{source}: [cases.{cname}]"
         c = _keys(where, spec, _CASE_KEYS)
@@ -1296,6 +1332,7 @@ def parse_tuning_spec(
             aggregate=o.get("aggregate", "sum"),
             normalize=o.get("normalize", "none"),
             divergence_penalty=o.get("divergence_penalty", 1e3),
+            quantile=o.get("quantile"),
         )
         problem = TuningProblem(base=base, parameters=tuple(params), objective=objective)
     except ConfigError as exc:
@@ -1309,6 +1346,7 @@ def parse_tuning_spec(
         workers=ints["workers"],
         popsize=popsize,
         description=desc,
+        draws=draws,
     )
 
 
@@ -1327,9 +1365,15 @@ def load_tuning_spec(path_or_name: str | Path) -> TuningSpec:
     """Load a tuning specification from a TOML file or by a shipped example's name."""
     from importlib import resources
 
+    from telecrane.config import read_text_file
+
     p = Path(path_or_name)
+    if p.is_dir():
+        raise ConfigError(
+            f"tuning spec {str(p)!r} is a folder, not a file; give the path of a .toml file."
+        )
     if p.is_file():
-        label, text, root = str(p), p.read_text(encoding="utf-8"), p.parent
+        label, text, root = str(p), read_text_file(p, "tuning spec"), p.parent
     elif str(path_or_name) in shipped_specs():
         res = resources.files("telecrane.scenarios").joinpath("tuning", f"{path_or_name}.toml")
         label, text, root = f"{path_or_name} (shipped)", res.read_text(encoding="utf-8"), None

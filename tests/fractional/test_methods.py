@@ -113,6 +113,54 @@ def test_estimated_order_of_convergence(op, method, f, exact):
     )
 
 
+def _gl_grid_eoc(op, exact, skip_first: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Relative 2-norm errors over the whole grid of [0, 1] of GL on f = 1 + t^3, f(0) = 1."""
+    errs = []
+    ns = np.array([64, 128, 256, 512, 1024])
+    for n in ns:
+        t = np.linspace(0.0, 1.0, n + 1)
+        y = evaluate(op, 1.0 + t**3, 1.0 / n, GrunwaldLetnikov())
+        k = slice(1, None) if skip_first else slice(None)
+        errs.append(np.linalg.norm(y[k] - exact(t[k])) / np.linalg.norm(exact(t[k])))
+    errs = np.asarray(errs)
+    return errs, np.log2(errs[:-1] / errs[1:])
+
+
+@pytest.mark.parametrize("nu", [0.1, 0.5, 0.9])
+def test_gl_rl_derivative_is_first_order_on_the_grid_with_f0(nu):
+    """D_RL^nu (1 + t^3) = t^-nu / G(1-nu) + 6 t^(3-nu) / G(4-nu): order 1 in the grid norm.
+
+    The plain Podlubny sum on f (before the fix) was 11 % off at the first sample and of
+    order 0.04-0.37 in this norm; f(0) is now treated exactly as L1 treats it.
+    """
+
+    def exact(t):
+        return t**-nu / gamma(1 - nu) + 6 * t ** (3 - nu) / gamma(4 - nu)
+
+    errs, eoc = _gl_grid_eoc(RiemannLiouvilleDerivative(nu), exact, skip_first=True)
+    assert np.all(eoc > 0.95), f"nu={nu}: grid-norm EOC {eoc}, errors {errs}"
+    h = 1 / 64
+    t = np.linspace(0.0, 1.0, 65)
+    y = evaluate(RiemannLiouvilleDerivative(nu), 1.0 + t**3, h, GrunwaldLetnikov())
+    assert abs(y[1] - exact(h)) / exact(h) < 1e-3  # the first sample: the plain sum was 11 % off
+    # the k = 0 value (the derivative is singular there) is L1's: the mean over the first step
+    l1 = evaluate(RiemannLiouvilleDerivative(nu), 1.0 + t**3, h, L1())
+    assert y[0] == pytest.approx(l1[0], rel=1e-14)
+
+
+@pytest.mark.parametrize("mu", [0.3, 0.9, 1.5])
+def test_gl_integral_is_first_order_on_the_grid_with_f0(mu):
+    """I^mu (1 + t^3) = t^mu / G(1+mu) + 6 t^(3+mu) / G(4+mu), 0 at t = 0: order 1 on the grid."""
+
+    def exact(t):
+        return t**mu / gamma(1 + mu) + 6 * t ** (3 + mu) / gamma(4 + mu)
+
+    errs, eoc = _gl_grid_eoc(FractionalIntegral(mu), exact, skip_first=False)
+    assert np.all(eoc > 0.95), f"mu={mu}: grid-norm EOC {eoc}, errors {errs}"
+    t = np.linspace(0.0, 1.0, 9)
+    assert evaluate(FractionalIntegral(mu), 1.0 + t**3, 0.125, GrunwaldLetnikov())[0] == 0.0
+
+
 def test_methods_refuse_wrong_operators():
     with pytest.raises(ConfigError, match="ProductTrapezoidal"):
         L1().order(FractionalIntegral(0.5))
@@ -175,6 +223,9 @@ def test_pycaputo_derivatives_agree_to_roundoff(nu):
             diff(PGL(nu), f, p) - f[0] * np.r_[np.nan, p.x[1:] ** -nu] / gamma(1 - nu),
             evaluate(CaputoDerivative(nu), f, h, GrunwaldLetnikov()),
         ),
+        # ... which is the same definition as our GL Riemann-Liouville derivative (k >= 1;
+        # pycaputo leaves k = 0 undefined, NaN)
+        (diff(PGL(nu), f, p), evaluate(RiemannLiouvilleDerivative(nu), f, h, GrunwaldLetnikov())),
     ]
     for theirs, ours in cases:
         err = np.max(np.abs(theirs[1:] - ours[1:])) / np.max(np.abs(ours))

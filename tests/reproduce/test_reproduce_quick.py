@@ -61,7 +61,6 @@ def test_every_file_is_written(out):
     for spec in plan:
         d = out / "runs" / spec.id
         for f in (
-            "timeseries.csv",
             "timeseries.parquet",
             "scenario.json",
             "scenario.toml",
@@ -81,6 +80,9 @@ def test_summary_reports_every_run(out):
     cfg = json.loads((out / "reproduce.json").read_text())
     assert cfg["quick"] is True and cfg["Ts"] == R.QUICK_TS
     assert set(cfg["timings_s"]) >= {"runs", "analysis", "figures", "report", "total"}
+    prov = cfg["provenance"]  # telecrane.provenance: versions, machine, time, command
+    assert prov["telecrane"] and prov["packages"]["numpy"] and prov["time_utc"].endswith("Z")
+    assert isinstance(prov["command"], str) and "python" in prov
 
 
 def _load(out, rid):
@@ -143,10 +145,11 @@ def test_tables_hold_the_metrics_of_the_saved_series(out, table):
     assert checked >= 40
 
 
-def test_parquet_and_csv_agree(out):
+def test_parquet_file_and_loaded_result_agree(out):
     d = out / "runs" / "nfoc-a0.9-wf"
     a = pd.read_parquet(d / "timeseries.parquet")
-    b = pd.read_csv(d / "timeseries.csv")
+    b = SimulationResult.load(d).to_frame().reset_index()
+    assert list(a.columns) == list(b.columns)
     assert np.array_equal(a.to_numpy(), b.to_numpy(), equal_nan=True)
 
 
@@ -284,10 +287,19 @@ def test_saved_scenarios_reload(out):
         assert isinstance(from_toml, Scenario) and from_toml.name == rid
 
 
-def test_rerun_into_the_same_folder_is_refused(out):
-    with pytest.raises(FileExistsError, match="earlier reproduction; re-run with --force"):
-        R.prepare_output(out, force=False)
-    assert main(["reproduce", "--quick", "--out", str(out), "--no-progress"]) == 2
+def test_rerun_resumes_the_complete_runs_and_refuses_other_settings(out, capsys):
+    runs = sorted((out / "runs").iterdir())
+    assert len(runs) == len(R.build_plan()) and all((d / "outcome.json").is_file() for d in runs)
+    stamps = {d.name: (d / "result.json").stat().st_mtime_ns for d in runs}
+    capsys.readouterr()
+    assert main(["reproduce", "--quick", "--out", str(out), "--no-progress"]) == 0
+    assert f"{len(runs)} resumed" in capsys.readouterr().out
+    # not one run was redone: every run folder is the one written by the first reproduction
+    assert {d.name: (d / "result.json").stat().st_mtime_ns for d in runs} == stamps
+    assert main(["reproduce", "--ts", "0.005", "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "other settings" in err and "Ts: 0.01 -> 0.005" in err and "quick" in err
+    assert "--force" in err and "Traceback" not in err
 
 
 def test_force_only_replaces_reproduction_folders(tmp_path):
@@ -325,7 +337,7 @@ def test_a_failed_run_does_not_stop_the_others(tmp_path):
     )
     assert outcomes["bad"].status == "error" and "Ts" in outcomes["bad"].message
     assert outcomes["good"].status == "ok"
-    assert (tmp_path / "runs" / "good" / "timeseries.csv").is_file()
+    assert SimulationResult.load(tmp_path / "runs" / "good").ok
 
 
 def test_the_reports_explanations_hold_in_numbers(out):

@@ -9,6 +9,10 @@ import pandas as pd
 import sweep_standin
 
 from telecrane.sweep import parse_spec
+from telecrane.sweep.spec import register_runner
+
+# The stand-in runner is trusted like a plug-in (spec files may name it without --allow-runner).
+register_runner("sweep_standin:run_case")
 
 #: Columns that legitimately differ between two executions of the same sweep (timing only).
 TIMING = ("wall_time",)

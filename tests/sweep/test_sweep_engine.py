@@ -214,7 +214,7 @@ def _figure_table() -> pd.DataFrame:
     # controller "b" has 0 ok runs; "a" has three
     rows = [
         {"controller": c, "draw": d, "status": "ok" if c == "a" else "diverged"}
-        | {"ess_psi": (0.1 * (d + 1) if c == "a" else math.nan), "ts_q": 2.0 + d, "Aw_q": 1.0}
+        | {"ess_psi": (0.1 * (d + 1) if c == "a" else math.nan), "ts_q": 2.0 + d, "foo_q": 1.0}
         for d in range(3)
         for c in ("a", "b")
     ]
@@ -225,11 +225,11 @@ def test_figures_label_metric_axes_with_units_and_mark_empty_groups(monkeypatch,
     figs = []
     monkeypatch.setattr(analysis, "_save", lambda fig, path: figs.append(fig) or path)
     df = _figure_table()
-    metrics = ["ess_psi", "ts_q", "Aw_q"]
+    metrics = ["ess_psi", "ts_q", "foo_q"]
     analysis.plot_distributions(df, metrics, tmp_path / "d.png")
     analysis.plot_worst_cases(df, metrics, tmp_path / "w.png")
     dist, worst = figs
-    want = ["ess_psi [deg]", "ts_q [s]", "Aw_q"]  # Aw_q: not a run_case metric, no unit known
+    want = ["ess_psi [deg]", "ts_q [s]", "foo_q"]  # foo_q: not a telecrane metric, no unit
     try:
         assert [ax.get_ylabel() for ax in dist.axes[:3]] == want
         assert [ax.get_xlabel() for ax in worst.axes[:3]] == [f"v: {w}" for w in want]
@@ -254,4 +254,5 @@ def test_metric_units_follow_telecrane_metrics():
     assert analysis.metric_unit("iae_s") == "m s" and analysis.metric_unit("ts_theta") == "s"
     assert analysis.metric_unit("peak_Mh") == "N m"
     assert analysis.metric_unit("chattering_Fl") == "N/s"
-    assert analysis.metric_unit("Aw_q") is None and analysis.metric_label("x") == "x"
+    assert analysis.metric_unit("Aw_q") == "m" and analysis.metric_unit("Af_psi") == "deg"
+    assert analysis.metric_unit("foo_q") is None and analysis.metric_label("x") == "x"

@@ -71,7 +71,8 @@ def test_sigkill_halfway_then_rerun_completes(tmp_path):
         "PYTHONPATH": os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]),
         "STANDIN_LOG": str(tmp_path / "first.log"),
     }
-    cmd = [sys.executable, "-m", "telecrane", "sweep", str(spec_path), "--out", str(out)]
+    cmd = [sys.executable, "-m", "telecrane", "sweep", str(spec_path), "--allow-runner"]
+    cmd += ["--out", str(out)]
     proc = subprocess.Popen(
         [*cmd, "--workers", "2", "--quiet"],
         env=env,
@@ -201,7 +202,8 @@ def test_ctrl_c_stops_cleanly_and_resumes(tmp_path):
         **os.environ,
         "PYTHONPATH": os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]),
     }
-    cmd = [sys.executable, "-m", "telecrane", "sweep", str(spec_path), "--out", str(out)]
+    cmd = [sys.executable, "-m", "telecrane", "sweep", str(spec_path), "--allow-runner"]
+    cmd += ["--out", str(out)]
     proc = subprocess.Popen(
         [*cmd, "--workers", "2", "--quiet"],
         env=env,

@@ -30,7 +30,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--force",
         action="store_true",
-        help="replace an existing output folder of an earlier reproduction completely",
+        help="replace an existing output folder of an earlier reproduction completely "
+        "(without it, a re-run into the same folder resumes: complete runs are reused)",
     )
     p.add_argument(
         "--workers", type=int, default=None, help="parallel processes (default: all cores)"
@@ -57,24 +58,40 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the reproduction; exit status 0 when every run produced a result, 1 otherwise."""
+    """Run the reproduction; exit status 0 when every run produced a result, 1 otherwise.
+
+    Ctrl-C: exit status 130 and one line; the runs finished so far stay in ``OUT/runs`` and
+    the same command resumes from them.
+    """
+    import sys
+
+    from telecrane import exit_codes
     from telecrane.reproduce import reproduce
 
-    summary = reproduce(
-        out=args.out,
-        quick=args.quick,
-        force=args.force,
-        workers=args.workers,
-        progress=not args.no_progress,
-        engine=args.engine,
-        docs_figures=args.docs_figures,
-        Ts=args.ts,
-    )
+    try:
+        summary = reproduce(
+            out=args.out,
+            quick=args.quick,
+            force=args.force,
+            workers=args.workers,
+            progress=not args.no_progress,
+            engine=args.engine,
+            docs_figures=args.docs_figures,
+            Ts=args.ts,
+        )
+    except KeyboardInterrupt:
+        print(
+            f"telecrane reproduce: interrupted; the finished runs are kept in {args.out}/runs. "
+            "Re-run the same command to resume (add --force to start over).",
+            file=sys.stderr,
+        )
+        return exit_codes.INTERRUPTED
     if args.no_progress:
         statuses = [o.status for o in summary.outcomes.values()]
+        resumed = f", {summary.resumed} resumed" if summary.resumed else ""
         print(
             f"telecrane reproduce: {len(statuses)} runs ({statuses.count('ok')} ok, "
-            f"{statuses.count('diverged')} diverged, {summary.n_failed} errors) in "
+            f"{statuses.count('diverged')} diverged, {summary.n_failed} errors{resumed}) in "
             f"{summary.wall_time:.1f} s; report: {summary.out / 'report.md'}"
         )
-    return 0 if summary.n_failed == 0 else 1
+    return exit_codes.OK if summary.n_failed == 0 else exit_codes.DIVERGED

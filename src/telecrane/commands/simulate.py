@@ -5,12 +5,15 @@ Examples::
     telecrane simulate --controller nfoc --alpha 0.9 --disturbance wind+faults --out runs/a09
     telecrane simulate my_scenario.toml --out runs/mine --t-end 20
 
-Writes into ``--out DIR``: ``timeseries.csv`` (columns ``t``, ``phi, psi, q, s, theta``, their
-rates with a ``_dot`` suffix, ``Mh, Fl, Fe``, then ``e_*`` and ``Lhat_*``; SI units, angles in
-rad), ``timeseries.parquet``, ``result.json`` (status, message, units), ``metrics.json``,
+Writes into ``--out DIR``: ``timeseries.parquet`` (zstd; columns ``t``, ``phi, psi, q, s,
+theta``, their rates with a ``_dot`` suffix, ``Mh, Fl, Fe``, then ``e_*`` and ``Lhat_*``; SI
+units, angles in rad, units in the schema), ``timeseries.csv`` with ``--csv``, ``result.json``
+(status, message, units, provenance, checksums of every file), ``metrics.json``,
 and the resolved configuration ``scenario.json`` and ``scenario.toml``. A non-empty DIR is
-refused unless ``--force``. Exit status: 0 if the run reached its end, 1 if it diverged (the
-files are written all the same), 2 for a usage or configuration error.
+refused unless ``--force``. The folder is checked before the run and the files are written into
+a staged folder moved into place at the end, so Ctrl-C leaves nothing half-written. Exit
+status (:mod:`telecrane.exit_codes`): 0 if the run reached its end, 1 if it diverged (the files
+are written all the same), 2 for a usage, configuration or file-system error, 130 on Ctrl-C.
 """
 
 from __future__ import annotations
@@ -22,9 +25,12 @@ import math
 from pathlib import Path
 from typing import Any
 
+from telecrane.scenarios import shipped
+
 #: Files this command writes (removed first under --force).
 OUTPUT_FILES = (
     "timeseries.csv",
+    "timeseries.nc",
     "timeseries.parquet",
     "result.json",
     "metrics.json",
@@ -43,6 +49,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "(scenario.json, scenario.toml) into --out DIR. Exit status 0: ok, 1: diverged, "
             "2: usage or configuration error."
         ),
+        epilog="shipped scenarios (give the name instead of a file): " + ", ".join(shipped()),
     )
     p.add_argument(
         "scenario",
@@ -71,6 +78,29 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--mode", default=None, help="sampled (default) or continuous (alpha = 1)")
     p.add_argument("--seed", type=int, default=None, help="sensor-noise seed (0)")
+    p.add_argument(
+        "--store-every",
+        dest="store_every",
+        type=int,
+        default=None,
+        metavar="N",
+        help="keep every N-th sample only (long runs; the kept values are unchanged) (1)",
+    )
+    p.add_argument(
+        "--csv", action="store_true", help="also write timeseries.csv (Parquet is always written)"
+    )
+    p.add_argument(
+        "--netcdf",
+        action="store_true",
+        help="also write timeseries.nc (needs the netcdf extra: pip install 'telecrane[netcdf]')",
+    )
+    p.add_argument(
+        "--max-memory",
+        dest="max_memory",
+        default=None,
+        metavar="SIZE",
+        help="refuse runs estimated above SIZE, e.g. 8GiB ($TELECRANE_MAX_MEMORY, else 2GiB)",
+    )
     p.add_argument(
         "--force", action="store_true", help="overwrite the output files in a non-empty DIR"
     )
@@ -107,7 +137,7 @@ def _build_scenario(args: argparse.Namespace):
 
     overrides = {
         k: getattr(args, k)
-        for k in ("t_end", "Ts", "substeps", "mode", "seed")
+        for k in ("t_end", "Ts", "substeps", "mode", "seed", "store_every")
         if getattr(args, k) is not None
     }
     if args.scenario is not None:
@@ -146,17 +176,34 @@ def _build_scenario(args: argparse.Namespace):
 
 
 def _prepare_out(out: Path, force: bool) -> None:
-    if out.exists() and not out.is_dir():
-        raise FileExistsError(f"--out {out}: exists and is not a folder")
-    if out.is_dir() and any(out.iterdir()):
-        if not force:
-            raise FileExistsError(
-                f"--out {out}: the folder is not empty; choose another folder or pass --force "
-                "to overwrite its result files"
-            )
-        for name in OUTPUT_FILES:
-            (out / name).unlink(missing_ok=True)
-    out.mkdir(parents=True, exist_ok=True)
+    """Check ``--out`` before the run (nothing is created or deleted here)."""
+    from telecrane.outdir import check_writable, is_empty
+
+    check_writable(out, "--out")
+    if not is_empty(out) and not force:
+        raise FileExistsError(
+            f"--out {out}: the folder is not empty; choose another folder or pass --force "
+            "to overwrite its result files"
+        )
+
+
+def _write_outputs(res, scn, out: Path, formats: tuple[str, ...] = ("parquet",)) -> None:
+    """Write every output file into ``out`` in one atomic commit (:meth:`SimulationResult.save`).
+
+    ``metrics.json`` and ``scenario.toml`` go in as extra files of the same commit, so Ctrl-C
+    or an error while writing leaves ``out`` as it was (no header-only CSV, no folder
+    without result.json). Under ``--force`` the old result files are replaced and other files
+    of ``out`` are left alone.
+    """
+    doc = json.dumps(_metrics_doc(res), indent=2, allow_nan=False)
+    res.save(
+        out,
+        formats=formats,
+        extra_files={
+            "metrics.json": doc,
+            "scenario.toml": lambda path: _write_toml(scn, path),
+        },
+    )
 
 
 def _finite_or_none(v: float) -> float | None:
@@ -216,13 +263,18 @@ def run(args: argparse.Namespace) -> int:
             f"--seed {args.seed} has no effect: the scenario has no sensor noise (the seed "
             "only draws the noise of sensor_noise)"
         )
+    formats = ("parquet", *(["csv"] if args.csv else []), *(["netcdf"] if args.netcdf else []))
+    if args.netcdf:
+        from telecrane._result_views import import_xarray
+
+        try:
+            import_xarray()  # before the run, not after it
+        except ImportError as exc:
+            raise ConfigError(f"--netcdf: {exc}") from None
     out = Path(args.out)
     _prepare_out(out, args.force)
-    res = simulate(scn, engine=args.engine)
-    res.save(out)
-    with open(out / "metrics.json", "w", encoding="utf-8") as fh:
-        json.dump(_metrics_doc(res), fh, indent=2, allow_nan=False)
-    _write_toml(scn, out / "scenario.toml")
+    res = simulate(scn, engine=args.engine, max_memory=args.max_memory)
+    _write_outputs(res, scn, out, formats)
 
     print(f"telecrane simulate: {scn.name}: {res.status} ({res.message})")
     print(

@@ -11,6 +11,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from telecrane.scenarios import shipped
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
@@ -25,8 +27,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "spec",
         metavar="SPEC",
-        help="sweep specification TOML file, or the name of a shipped example "
-        "(e.g. paper_robustness)",
+        help="sweep specification TOML file, or the name of a shipped example: "
+        + ", ".join(shipped("sweeps")),
     )
     p.add_argument("--out", required=True, metavar="DIR", help="result folder")
     p.add_argument(
@@ -54,6 +56,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--force", action="store_true", help="delete an existing sweep in DIR and start over"
     )
+    p.add_argument(
+        "--allow-runner",
+        action="store_true",
+        help="trust a specification that names its own sweep.runner = 'module:function' (code "
+        "the file would import and call); without it only registered runners are accepted",
+    )
     p.add_argument("--no-reports", action="store_true", help="write the table only")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     p.set_defaults(func=run)
@@ -67,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
     from telecrane.sweep import load_spec, run_sweep
 
     _check_executor_options(args)
-    spec = load_spec(args.spec)
+    spec = load_spec(args.spec, allow_runner=args.allow_runner)
     if args.draws is not None:
         if args.draws < 1:
             raise ConfigError(f"--draws: expected a positive integer, got {args.draws}.")
@@ -101,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
             "resume, or add --serial to see which run fails.",
             file=sys.stderr,
         )
-        return 1
+        return 2  # an OS-level failure, not "diverged" (1)
     except KeyboardInterrupt:
         print(
             f"telecrane sweep: interrupted; finished runs are stored in {args.out}. "
@@ -111,6 +119,14 @@ def run(args: argparse.Namespace) -> int:
         return 130
     if not args.quiet:
         _print_summary(outcome)
+    if outcome.n_total and outcome.n_failed == outcome.n_total:
+        first = outcome.table["message"].iloc[0].splitlines()[0] if len(outcome.table) else ""
+        print(
+            f"telecrane sweep: every one of the {outcome.n_total} runs failed (first: "
+            f"{first}); see {outcome.out}/results.csv",
+            file=sys.stderr,
+        )
+        return 1
     return 0
 
 

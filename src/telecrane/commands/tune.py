@@ -23,6 +23,9 @@ overwritten; other files in ``DIR`` are left alone).
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+
+from telecrane.scenarios import shipped
 
 #: The files ``telecrane tune`` writes.
 OUTPUT_FILES = (
@@ -48,7 +51,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "spec",
         metavar="SPEC",
-        help="tuning specification TOML, or the name of a shipped example (e.g. smc_lam_K)",
+        help="tuning specification TOML, or the name of a shipped example: "
+        + ", ".join(shipped("tuning")),
     )
     p.add_argument("--out", required=True, metavar="DIR", help="result folder")
     p.add_argument("--budget", type=int, default=None, help="override [tune].budget")
@@ -67,17 +71,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     import dataclasses
-    import json
     import math
-    from pathlib import Path
 
     from telecrane.errors import ConfigError
-    from telecrane.tuning import load_tuning_spec, tune
+    from telecrane.outdir import FolderLock, check_writable, is_empty
+    from telecrane.tuning import load_tuning_spec
 
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise FileExistsError(f"--out {str(out)!r} exists and is not a folder.")
-    if out.is_dir() and any(out.iterdir()) and not args.force:
+    check_writable(out, "--out")
+    if not is_empty(out) and not args.force:
         raise FileExistsError(
             f"--out {str(out)!r} is not empty; choose a new folder or pass --force to overwrite "
             f"the tuning files ({', '.join(OUTPUT_FILES)})."
@@ -95,31 +97,8 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--seed: expected an integer >= 0, got {over['seed']}.")
     spec = dataclasses.replace(spec, **over)
     _check_method_options(spec, over)
-
-    res = tune(
-        spec.problem,
-        method=spec.method,
-        budget=spec.budget,
-        seed=spec.seed,
-        workers=spec.workers,
-        popsize=spec.popsize,
-    )
-    out.mkdir(parents=True, exist_ok=True)
-    res.history.to_csv(out / "history.csv", index=False)
-    _write_best(res, spec, out / "best.toml")
-    from telecrane.config import dump_scenario
-
-    dump_scenario(
-        res.scenario,
-        out / "tuned_scenario.toml",
-        description=f"tuned by telecrane tune ({spec.name}, {spec.method}, seed {spec.seed})",
-    )
-    summary = _summary(res, spec)
-    (out / "summary.json").write_text(
-        json.dumps(summary, indent=2, default=_json_default, allow_nan=True) + "\n",
-        encoding="utf-8",
-    )
-    _plot(res, out / "convergence.png")
+    with FolderLock(out, "--out"):
+        res = _tune_and_write(spec, out)
     if not args.quiet:
         print(f"telecrane tune: {spec.name}: {spec.method}, budget {spec.budget}, seed {spec.seed}")
         w = max(len(p) for p in res.best_params)
@@ -135,6 +114,43 @@ def run(args: argparse.Namespace) -> int:
             print(f"  note: {note}")
         print(f"  wrote {', '.join(OUTPUT_FILES)} to {out}")
     return 0
+
+
+def _tune_and_write(spec, out: Path):
+    """Tune, then write every output file into a staged folder moved into ``out`` at once.
+
+    Called with ``out`` locked (:class:`telecrane.outdir.FolderLock`): a second ``tune`` into
+    the same folder is refused, and Ctrl-C during the search leaves ``out`` as it was.
+    """
+    import json
+
+    from telecrane.config import dump_scenario
+    from telecrane.outdir import staged_folder
+    from telecrane.tuning import tune
+
+    res = tune(
+        spec.problem,
+        method=spec.method,
+        budget=spec.budget,
+        seed=spec.seed,
+        workers=spec.workers,
+        popsize=spec.popsize,
+    )
+    with staged_folder(out, last=("summary.json",)) as tmp:
+        res.history.to_csv(tmp / "history.csv", index=False)
+        _write_best(res, spec, tmp / "best.toml")
+        dump_scenario(
+            res.scenario,
+            tmp / "tuned_scenario.toml",
+            description=f"tuned by telecrane tune ({spec.name}, {spec.method}, seed {spec.seed})",
+        )
+        summary = _summary(res, spec)
+        (tmp / "summary.json").write_text(
+            json.dumps(summary, indent=2, default=_json_default, allow_nan=True) + "\n",
+            encoding="utf-8",
+        )
+        _plot(res, tmp / "convergence.png")
+    return res
 
 
 def _check_method_options(spec, over: dict) -> None:
@@ -188,11 +204,14 @@ def _write_best(res, spec, path) -> None:
     }
     if unset:
         doc["unset"] = unset
+    # the preset names the case (the paper's, undisturbed); [controller] overrides its gains
+    doc["preset"] = {"controller": cfg["name"]}
     doc["controller"] = cfg
     header = (
         "# Tuned controller configuration (written by `telecrane tune`).\n"
-        "# A scenario file: the fields not given take the paper's defaults; merge the\n"
-        "# [controller] table into your own scenario file to use these gains elsewhere.\n"
+        "# A scenario file: [preset] starts from the paper's scenario (no wind or faults;\n"
+        '# add disturbance = "wind+faults" for them) and [controller] sets the tuned gains;\n'
+        "# merge the [controller] table into your own scenario file to use them elsewhere.\n"
     )
     path.write_text(header + dumps_toml(doc), encoding="utf-8")
 
@@ -238,6 +257,7 @@ def _summary(res, spec) -> dict:
                 "aggregate": obj.aggregate,
                 "normalize": obj.normalize,
                 "divergence_penalty": obj.divergence_penalty,
+                "quantile": obj.quantile,
             }
             if isinstance(obj, Objective)
             else repr(obj)
@@ -255,6 +275,7 @@ def _summary(res, spec) -> dict:
         "n_simulated": res.n_simulated,
         "wall_time_s": float(res.history["wall_time"].sum()),
         "notes": list(res.notes),
+        "draws": spec.draws.to_dict() if spec.draws is not None else None,
     }
 
 

@@ -12,6 +12,9 @@ scenario
     Section 4.1: static deformations (63)-(64), initial state, target, holding inputs.
 drawing
     ``draw_crane``: a matplotlib drawing from the model's own kinematics.
+geometry
+    ``crane_geometry(params, q)``: the outline at a pose (polygons, segments; JSON-able), which
+    the drawing, ``telecrane animate`` and any other view draw from.
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from telecrane.crane.kinematics import points
+from telecrane.crane.geometry import crane_geometry
 from telecrane.crane.params import CraneParams
 
 __all__ = ["draw_crane", "save_model_figure"]
@@ -60,7 +60,8 @@ def draw_crane(
 
         q = initial_state(p)[:5]
     q = np.asarray(q, dtype=float)
-    pts = points(p, q)
+    geo = crane_geometry(p, q)
+    pts = geo.points
     if ax is None:
         fig, ax = plt.subplots(figsize=(9, 7.2))
     else:
@@ -69,22 +70,15 @@ def draw_crane(
     e_t = np.array([-math.sin(psi), math.cos(psi)])
 
     # turntable: a rigid frame carrying the pivot A, the cylinder base I and the drum
-    frame = np.array([[-2.8, -0.2], [0.4, 0.5], pts["I"] + _v(0.6, 0.0), pts["I"] + _v(-0.6, -0.2),
-                      [-2.8, -1.8]])  # fmt: skip
+    frame = geo.frame
     ax.fill(frame[:, 0], frame[:, 1], color="0.92", ec="0.6", lw=0.8, zorder=0)
 
     def seg(a, b, **kw):
         ax.plot([a[0], b[0]], [a[1], b[1]], **kw)
 
     # boom: base section (wide) and top section (narrow, drawn on top)
-    w = 0.35
-    base = [pts["A"] + w * e_t, pts["base_tip"] + w * e_t, pts["base_tip"] - w * e_t,
-            pts["A"] - w * e_t]  # fmt: skip
-    ax.fill(*zip(*base, strict=True), color="#f2c14e", ec="k", lw=1, zorder=2)
-    wt = 0.22
-    top = [pts["top_start"] + wt * e_t, pts["tip"] + wt * e_t, pts["tip"] - wt * e_t,
-           pts["top_start"] - wt * e_t]  # fmt: skip
-    ax.fill(*zip(*top, strict=True), color="#e07a1f", ec="k", lw=1, zorder=3)
+    ax.fill(*geo.base.T, color="#f2c14e", ec="k", lw=1, zorder=2)
+    ax.fill(*geo.top.T, color="#e07a1f", ec="k", lw=1, zorder=3)
     seg(pts["A"], pts["tip"], color="k", lw=0.6, ls="-.", zorder=4)
     # luffing cylinder I-K
     seg(pts["I"], pts["K"], color="#3a6ea5", lw=5, solid_capstyle="round", zorder=1)
@@ -98,9 +92,10 @@ def draw_crane(
     vert = pts["P"] + np.array([0.0, -0.6 * s])
     seg(pts["P"], vert, color="0.4", lw=0.8, ls="--")
     # drum on the turntable behind the pivot
-    drum = np.array([-1.8, -0.9])
-    ax.add_patch(plt.Circle(drum, 0.55, fc="0.8", ec="k", zorder=3))
-    seg(drum + np.array([0.0, 0.55]), pts["A"] + 0.45 * e_t, color="k", lw=0.8)
+    drum, rh = geo.drum_centre, geo.drum_radius
+    ax.add_patch(plt.Circle(drum, rh, fc="0.8", ec="k", zorder=3))
+    seg(*geo.drum_spoke, color="0.3", lw=1.0, zorder=3)
+    seg(drum + np.array([0.0, rh]), pts["A"] + 0.45 * e_t, color="k", lw=0.8)
     # centres of mass
     for key in ("base_centre", "top_centre"):
         ax.plot(*pts[key], "o", mfc="w", mec="k", ms=7, zorder=6)

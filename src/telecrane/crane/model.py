@@ -389,7 +389,7 @@ class CraneModel:
         return Reduced(Meq, Ba.copy(), Beq, Geq, Feq, self.input_map(q), L_nom)
 
     def weq(self, q: Any, wind: Any) -> np.ndarray:
-        """Weq (3,) = Jwa Wa - Mau Muu^-1 Jwu Wu, eq. (14), for the wind [wB, wC, wp] [N]."""
+        """Weq (3,) = Jwa Wa - Mau Muu^-1 Jwu Wu, eq. (14), for the wind ``[wB, wC, wp]`` [N]."""
         q = self._check_q(q)
         M = self.mass_matrix(q)
         W = self.wind_force(q, wind)
@@ -455,11 +455,26 @@ class CraneModel:
 
         ``compiled=True`` uses the Numba kernels (:meth:`rhs_compiled`), otherwise :meth:`rhs`.
         Extra keyword arguments go to ``control.nlsys``.
+
+        At a trial state outside the model's domain (rope length ``s <= 0``, or a non-finite
+        state or input) the dynamics return NaN instead of raising, so the integrator rejects
+        the step that produced it and one bad trial does not lose the whole
+        ``control.input_output_response`` (which, if the solver then gives up, keeps the
+        partial result with ``ignore_errors=True``). :meth:`rhs` itself still raises.
         """
         control = _import_control()
         fn = self.rhs_compiled if compiled else self.rhs
+
+        def dynamics(t: float, x: Any, u: Any, params: Any) -> np.ndarray:
+            x, u = np.asarray(x, dtype=float), np.asarray(u, dtype=float)
+            if x.shape == (10,) and not (np.all(np.isfinite(x)) and x[3] > 0.0):
+                return np.full(10, np.nan)
+            if u.shape == (3,) and not np.all(np.isfinite(u)):
+                return np.full(10, np.nan)
+            return fn(t, x, u)
+
         return control.nlsys(
-            lambda t, x, u, params: fn(t, x, u),
+            dynamics,
             None,
             inputs=list(INPUT_NAMES),
             states=list(STATE_NAMES),

@@ -57,9 +57,13 @@ __all__ = [
     "EFFORT_WEIGHT",
     "ENV_ID",
     "ERROR_SCALE",
+    "OBSERVATIONS",
+    "OBS_CLIP",
     "OBS_NAMES",
+    "OBS_SCALE",
     "OBS_UNITS",
     "RANDOMIZABLE",
+    "RATE_SCALE",
     "RENDER_MODES",
     "RESIDUAL_SCALE",
     "TERMINATION_COST_RATE",
@@ -109,6 +113,17 @@ OBS_NAMES = (
 """Names of the 11 observation entries."""
 OBS_UNITS = ("rad", "rad", "m", "m", "rad", "rad/s", "rad/s", "m/s", "m/s", "rad/s", "-")
 """Units of the 11 observation entries."""
+OBSERVATIONS = ("raw", "normalized")
+"""Valid values of ``observation``."""
+RATE_SCALE = np.array([5.0, 0.1, 0.2, 0.5, 0.05])
+"""Rate scales of the normalised observation [phi_dot rad/s, psi_dot rad/s, q_dot m/s, s_dot m/s,
+theta_dot rad/s]: about the largest rates of the NFOC and SMC paper runs (5.4, 0.09, 0.17, 0.58,
+0.04 with wind and faults)."""
+OBS_SCALE = np.concatenate([ERROR_SCALE, RATE_SCALE, [1.0]])
+"""Divisors of the 11 observation entries with ``observation="normalized"``: the reward's
+``ERROR_SCALE`` for the errors, ``RATE_SCALE`` for the rates, 1 for the time fraction."""
+OBS_CLIP = 10.0
+"""Normalised observations are clipped to [-OBS_CLIP, OBS_CLIP] (the space's bounds)."""
 
 RANDOMIZABLE = tuple(
     f.name for f in fields(CraneParams) if f.name not in ("phi0", "psi0", "q0", "s0")
@@ -134,6 +149,30 @@ def _advance_nb(p, pw, pf, t0, x, u, h, substeps, bounds, work):
 
 
 # --------------------------------------------------------------------------- validation
+def _user_x0(value: Any) -> np.ndarray:
+    """``reset(options={"x0": ...})`` checked as user input: 10 finite numbers, else one line.
+
+    (The model's own state check assumes a state computed by a simulation, so its message
+    would blame an earlier divergence.)
+    """
+    from telecrane.validation import is_number, short
+
+    flat = np.ravel(np.asarray(value, dtype=object)) if not isinstance(value, str) else None
+    if flat is None or flat.size != 10 or not all(is_number(v) for v in flat):
+        raise ConfigError(
+            "TelescopicCraneEnv.reset: options['x0'] must be 10 numbers, the physical start "
+            f"state (phi, psi, q, s, theta and their rates; SI units, rad), got {short(value)}."
+        )
+    x0 = flat.astype(float)
+    if not np.all(np.isfinite(x0)):
+        bad = [int(i) for i in np.flatnonzero(~np.isfinite(x0))]
+        raise ConfigError(
+            f"TelescopicCraneEnv.reset: options['x0'] must be finite; entries {bad} are NaN or "
+            "inf. Give a physical start state (e.g. the default initial state with changes)."
+        )
+    return x0
+
+
 def _positive_real(name: str, v: Any, hint: str) -> float:
     if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v <= 0:
         raise ConfigError(
@@ -232,6 +271,11 @@ class TelescopicCraneEnv(gym.Env):
     normalised; their space bounds are +-float32 max (unbounded; the termination bounds
     confine ``e_psi`` to ``[-60 deg, 25 deg]`` and ``e_theta`` to ``[-60 deg, 60 deg]`` up to
     the last observation of a terminated episode, whose non-finite entries, if any, read 0).
+    With ``observation="normalized"`` each entry is divided by its scale ``OBS_SCALE`` (errors
+    by the reward's ``ERROR_SCALE = [10 rad, 0.5 rad, 1 m, 2 m, 0.1 rad]``, rates by
+    ``RATE_SCALE = [5 rad/s, 0.1 rad/s, 0.2 m/s, 0.5 m/s, 0.05 rad/s]``) and clipped to
+    ``[-10, 10]``, the bounds of the space (the first observation is then about
+    ``[-1.83, -1.05, -0.80, 1.01, 0, ...]``); the reward is the same in both forms.
 
     ## Action Space
     ``Box(-1, 1, (3,))`` float32, actions outside are clipped to [-1, 1]. With
@@ -302,6 +346,9 @@ class TelescopicCraneEnv(gym.Env):
         "residual" or "absolute" (see Action Space).
     render_mode
         None or "rgb_array" (a matplotlib drawing of the crane, :meth:`render`).
+    observation
+        "raw" (SI units, unbounded; default) or "normalized" (scaled and clipped; see
+        Observation Space).
 
     ## Version History
     * v0: first version.
@@ -320,6 +367,7 @@ class TelescopicCraneEnv(gym.Env):
         randomize: Mapping[str, Any] | None = None,
         action_mode: str = "residual",
         render_mode: str | None = None,
+        observation: str = "raw",
     ) -> None:
         params = CraneParams() if params is None else params
         options = ModelOptions() if options is None else options
@@ -354,6 +402,7 @@ class TelescopicCraneEnv(gym.Env):
         self.disturbance = _choice("disturbance", disturbance, DISTURBANCES)
         self.action_mode = _choice("action_mode", action_mode, ACTION_MODES)
         self.render_mode = _choice("render_mode", render_mode, RENDER_MODES)
+        self.observation = _choice("observation", observation, OBSERVATIONS)
         self.params = params
         self.model_options = options
         self.randomize = _check_randomize(randomize, params)
@@ -372,6 +421,8 @@ class TelescopicCraneEnv(gym.Env):
         big = np.finfo(np.float32).max  # unbounded entries (the CartPole convention)
         low = np.full(11, -big, dtype=np.float32)
         high = np.full(11, big, dtype=np.float32)
+        if self.observation == "normalized":
+            low[:], high[:] = -OBS_CLIP, OBS_CLIP
         low[10], high[10] = 0.0, 1.0
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
 
@@ -442,6 +493,8 @@ class TelescopicCraneEnv(gym.Env):
         o[:5] = self._x[:5] - self.ref
         o[5:10] = self._x[5:]
         o[10] = self._k / self.n_steps
+        if self.observation == "normalized":
+            o = np.clip(o / OBS_SCALE, -OBS_CLIP, OBS_CLIP)  # NaN stays NaN (read as 0 in step)
         return o.astype(np.float32)
 
     def reset(
@@ -475,7 +528,7 @@ class TelescopicCraneEnv(gym.Env):
         self._pf = faults.for_model(self.plant).packed
         self.ref = target(plant_params, "consistent", spring_ref=self.model_options.spring_ref)
         if "x0" in options:
-            x0 = self.plant._check_x(options["x0"]).copy()
+            x0 = self.plant._check_x(_user_x0(options["x0"])).copy()
             code = int(check_bounds_nb(x0, self._bounds))
             if code != OK:
                 raise ConfigError(

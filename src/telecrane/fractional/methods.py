@@ -9,9 +9,14 @@ ProductTrapezoidal     integral                    2 (smooth signals)
 =====================  ==========================  =============================================
 
 Grünwald-Letnikov (Podlubny 1999, eq. (7.4)): with ``g_j = (-1)^j binom(p, j)``,
-``p = nu`` (derivatives) or ``p = -mu`` (integral),
-``RL:  h^-p sum_{j=0}^{k} g_j f_{k-j}``,  ``Caputo: the same applied to f - f_0``.
-(The RL value at ``k = 0`` is ``h^-nu f_0``; the integral's is ``h^mu f_0``.)
+``p = nu`` (derivatives) or ``p = -mu`` (integral), the sum ``h^-p sum_{j=0}^{k} g_j g_{k-j}``
+is applied to ``g = f - f_0`` for every operator, and the operator of the constant ``f_0`` is
+added exactly, as :class:`L1` does: ``f_0 t_k^-nu / Gamma(1 - nu)`` for the RL derivative
+(at ``k = 0`` its mean over the first step, ``f_0 h^-nu / Gamma(2 - nu)``, the value L1 gives)
+and ``f_0 t_k^mu / Gamma(1 + mu)`` for the integral (0 at ``k = 0``). The plain Podlubny sum
+on ``f`` itself is first order only at a fixed ``t > 0``: its error near ``t = 0`` decays like
+``h^(1 - nu)`` (11 % at the first sample), so its order in a norm over the grid is far below
+1; on ``f - f_0`` the sum is first order on the whole grid for smooth signals.
 
 L1 and product trapezoidal are the convolutions of :mod:`.weights` (the same formulas as the
 streams of :mod:`.stream`), evaluated here by FFT convolution in O(n log n).
@@ -78,12 +83,17 @@ class GrunwaldLetnikov(Method):
         return 1.0
 
     def _apply(self, op, f, h):
+        n = f.shape[0]
+        g = f - f[0]
+        f0 = f[0][None, :]
         if isinstance(op, FractionalIntegral):
-            return h**op.mu * _conv(gl_weights(-op.mu, f.shape[0]), f)
-        w = gl_weights(op.nu, f.shape[0])
-        if isinstance(op, CaputoDerivative):
-            return h**-op.nu * _conv(w, f - f[0])
-        return h**-op.nu * _conv(w, f)
+            t_mu = (np.arange(n, dtype=float) * h) ** op.mu / math.gamma(1.0 + op.mu)
+            return h**op.mu * _conv(gl_weights(-op.mu, n), g) + t_mu[:, None] * f0
+        out = h**-op.nu * _conv(gl_weights(op.nu, n), g)
+        if isinstance(op, RiemannLiouvilleDerivative):
+            # the RL derivative of the constant f_0, exactly as in L1 (same k = 0 value)
+            out += l1_scale(op.nu, h) * l1_extra(op.nu, n)[:, None] * f0
+        return out
 
 
 @dataclass(frozen=True)

@@ -67,10 +67,16 @@ class CaputoDerivative(FractionalOperator):
     def __post_init__(self) -> None:
         v = _check_real("CaputoDerivative", "nu", self.nu)
         if not 0.0 < v <= 1.0:
-            raise ConfigError(
-                f"CaputoDerivative.nu: expected 0 < nu <= 1, got {v!r}; for nu = 0 use "
-                "RiemannLiouvilleDerivative(0.0) (the identity) or f - f(0) directly"
-            )
+            if v > 1.0:
+                hint = (
+                    "orders above 1 are not supported (for 1 < nu <= 2 differentiate once, "
+                    "then apply CaputoDerivative(nu - 1) to the derivative)"
+                )
+            elif v == 0.0:
+                hint = "for nu = 0 use RiemannLiouvilleDerivative(0.0) (the identity)"
+            else:
+                hint = "a negative order is an integral: use FractionalIntegral(mu=-nu)"
+            raise ConfigError(f"CaputoDerivative.nu: expected 0 < nu <= 1, got {v!r}; {hint}")
         object.__setattr__(self, "nu", v)
 
     @property

@@ -27,12 +27,14 @@ from typing import Any
 import pandas as pd
 
 from telecrane.errors import ConfigError
+from telecrane.outdir import FolderLock, check_writable
 from telecrane.sweep import analysis
 from telecrane.sweep.engine import (
     Task,
     base_configs,
     build_tasks,
     check_executor,
+    check_runs,
     execute_chunk,
     iter_results,
 )
@@ -162,6 +164,7 @@ def run_sweep(
     progress: bool = False,
     reports: bool = True,
     on_record: Callable[[dict[str, Any]], None] | None = None,
+    allow_runner: bool = False,
 ) -> SweepOutcome:
     """Run (or resume) a sweep into the folder ``out`` and consolidate its results.
 
@@ -189,6 +192,9 @@ def run_sweep(
         Write the summary CSVs and figures (the table is always written).
     on_record : callable, optional
         Called with each record after it is stored (used by tests and tools).
+    allow_runner : bool
+        Trust a specification *file* that names an unregistered ``sweep.runner`` (code the
+        file would import and call); see :func:`telecrane.sweep.spec.register_runner`.
 
     Returns
     -------
@@ -196,10 +202,34 @@ def run_sweep(
     """
     check_executor(executor, workers, scheduler)  # before anything is written
     if not isinstance(spec, SweepSpec):
-        spec = load_spec(spec)
+        spec = load_spec(spec, allow_runner=allow_runner)
     bases = base_configs(spec)
-    store = SweepStore(out, spec, force=force, bases=bases)
     tasks = build_tasks(spec, bases)
+    check_runs(spec, tasks)  # before the folder is made or bound to the specification
+    check_writable(out, "--out")
+    with FolderLock(out, "--out"):
+        return _run_locked(
+            spec, out, bases, tasks, executor, workers, chunk_size, scheduler, force,
+            progress, reports, on_record,
+        )  # fmt: skip
+
+
+def _run_locked(
+    spec: SweepSpec,
+    out: str | Path,
+    bases: dict[str, Any],
+    tasks: list[Task],
+    executor: str,
+    workers: int | None,
+    chunk_size: int | None,
+    scheduler: Any,
+    force: bool,
+    progress: bool,
+    reports: bool,
+    on_record: Callable[[dict[str, Any]], None] | None,
+) -> SweepOutcome:
+    """:func:`run_sweep` once the folder ``out`` is locked: open, resume, run, consolidate."""
+    store = SweepStore(out, spec, force=force, bases=bases)
     _write_draws(store, spec)
     records = store.completed()
     ids = {t.run_id for t in tasks}
@@ -209,6 +239,7 @@ def run_sweep(
             f"{store.out}/parts holds runs that are not in this sweep ({stray[:3]}...); the "
             "folder was modified by hand. Use --force to start over."
         )
+    records = store.matching(records, tasks)
     todo = [t for t in tasks if t.run_id not in records]
     n_skipped = len(tasks) - len(todo)
     chunk = chunk_size or max(1, len(spec.controllers))
@@ -270,9 +301,8 @@ def _write_draws(store: SweepStore, spec: SweepSpec) -> None:
     uses the same column names for the *value the run used* (``nominal * (1 + draw)``,
     ``nominal * draw``, in SI units); docs/sweeps.md says so too.
     """
-    path = store.out / "draws.parquet"
-    if path.exists():
-        return
+    # Always (re)written: it is derived from the specification, so a truncated or edited
+    # copy left by a crash or by hand is replaced rather than trusted.
     df = pd.DataFrame(spec.samples(), columns=spec.input_names)
     df.insert(0, "seed", spec.draw_seeds())
     df.insert(0, "draw", range(spec.draws))

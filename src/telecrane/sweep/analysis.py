@@ -49,21 +49,18 @@ def _controllers(df: pd.DataFrame) -> list[str]:
     return list(dict.fromkeys(df["controller"]))
 
 
-def wilson_interval(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+def wilson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
     """Wilson score interval for a binomial proportion ``k / n`` (95 % by default).
 
-    Returns ``(nan, nan)`` for ``n = 0``.
+    ``scipy.stats.binomtest(k, n).proportion_ci(confidence, method="wilson")``; returns
+    ``(nan, nan)`` for ``n = 0``.
     """
+    from scipy.stats import binomtest
+
     if n == 0:
         return (math.nan, math.nan)
-    p = k / n
-    den = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / den
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    # k = 0 and k = n have the exact bounds 0 and 1 (the formula gives them up to round-off)
-    lo = 0.0 if k == 0 else max(0.0, centre - half)
-    hi = 1.0 if k == n else min(1.0, centre + half)
-    return (lo, hi)
+    ci = binomtest(int(k), int(n)).proportion_ci(confidence_level=confidence, method="wilson")
+    return (float(ci.low), float(ci.high))
 
 
 def failure_rates(df: pd.DataFrame) -> pd.DataFrame:
@@ -286,6 +283,8 @@ def metric_unit(name: str) -> str | None:
         metric = "IAE"
     if metric in tm.OUTPUT_METRICS and sig in OUTPUT_NAMES:
         return tm._unit(sig, metric)
+    if metric in ("Aw", "Af") and sig in OUTPUT_NAMES:  # deviations: the unit of ess
+        return tm._unit(sig, "ess")
     if sig in INPUT_NAMES and metric in ("peak", "effort", "chattering"):
         unit = dict(zip(INPUT_NAMES, INPUT_UNITS, strict=True))[sig]
         return f"{unit}/s" if metric == "chattering" else unit

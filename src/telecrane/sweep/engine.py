@@ -44,6 +44,7 @@ __all__ = [
     "base_configs",
     "build_tasks",
     "check_executor",
+    "check_runs",
     "execute_chunk",
     "iter_results",
     "resolve_runner",
@@ -158,6 +159,47 @@ def base_configs(spec: SweepSpec) -> dict[str, dict[str, Any]]:
                 )
         out[entry.label] = cfg
     return out
+
+
+def check_runs(spec: SweepSpec, tasks: Sequence[Task]) -> None:
+    """Resolve and validate, before any run, the scenario of each controller's first run.
+
+    For the default runner (:func:`telecrane.simulate.run_case`) the configuration of the
+    first draw of every controller is built with :meth:`Scenario.from_dict` (strict: types,
+    ranges, unknown keys) and its size is checked (:func:`telecrane.budget.check_run`), so a
+    base that can never run (``t_end = nan``, ``t_end = 1e9``, a string where a number
+    belongs) is one clear error instead of a table of failed rows. Other runners take any
+    configuration; they are not checked.
+
+    Raises
+    ------
+    ConfigError
+        Naming the controller entry and what is wrong with its scenario.
+    """
+    from telecrane.sweep.spec import _DEFAULT_RUNNER
+
+    if spec.runner != _DEFAULT_RUNNER:
+        return
+    from telecrane.budget import check_run
+    from telecrane.scenario import Scenario
+
+    seen: set[str] = set()
+    for t in tasks:
+        if t.controller in seen:
+            continue
+        seen.add(t.controller)
+        where = f"controllers.{t.controller} (draw {t.draw})"
+        try:
+            check_run(Scenario.from_dict(copy.deepcopy(t.config)))
+        except ConfigError as exc:
+            raise ConfigError(
+                f"{where}: this sweep's scenario cannot run: {exc} Fix [base], the set tables "
+                "or [params] before running."
+            ) from None
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(
+                f"{where}: this sweep's scenario cannot run: {type(exc).__name__}: {exc}"
+            ) from None
 
 
 def build_tasks(spec: SweepSpec, bases: dict[str, dict[str, Any]] | None = None) -> list[Task]:

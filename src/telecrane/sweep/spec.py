@@ -91,6 +91,15 @@ _OPTIONAL_DIST_KEYS = {"normal": ("low", "high")}
 SCALES = ("absolute", "relative", "factor")
 
 _DEFAULT_RUNNER = "telecrane.simulate:run_case"
+#: Runners a specification *file* may name without ``--allow-runner`` (see
+#: :func:`register_runner`). Any other ``"module:function"`` is code the file would import and
+#: call, so it is refused unless trusted explicitly.
+_REGISTERED_RUNNERS: set[str] = {_DEFAULT_RUNNER}
+#: Most runs (draws x controllers) one sweep may hold: every task's configuration is built in
+#: memory before the first run (6.4 KiB each for the paper's scenario, measured with
+#: tracemalloc), so 10^5 runs take about 0.6 GiB and 10^10 draws would need tens of TiB.
+#: Split larger studies into several sweeps (other seeds).
+MAX_RUNS = 100_000
 _SCENARIO_MODES = ("paper", "inline")
 _DISTURBANCES = ("none", "wind", "wind+faults")
 _LABEL_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]*$")
@@ -105,6 +114,33 @@ RESERVED_COLUMNS = (
     "t_fail",
     "wall_time",
 )
+
+
+def register_runner(name: str) -> None:
+    """Let specification files name the runner ``"module:function"`` without ``--allow-runner``.
+
+    Call it from the module that defines the runner (a plug-in) before loading the files.
+    """
+    if not isinstance(name, str) or name.count(":") != 1:
+        raise ConfigError(f"register_runner: expected 'module:function', got {name!r}.")
+    _REGISTERED_RUNNERS.add(name)
+
+
+def registered_runners() -> list[str]:
+    """The runners a specification file may name without ``allow_runner``."""
+    return sorted(_REGISTERED_RUNNERS)
+
+
+def check_runner_trusted(runner: str, where: str) -> None:
+    """Refuse an unregistered runner named by a file (it would import and call any code)."""
+    if runner in _REGISTERED_RUNNERS:
+        return
+    raise ConfigError(
+        f"{where}: sweep.runner = {runner!r} is not a registered runner ({registered_runners()}); "
+        "a specification that names another runner is code (its module is imported and the "
+        "function called). If you trust this file, pass --allow-runner (run_sweep(..., "
+        "allow_runner=True)); otherwise remove the runner line."
+    )
 
 
 def run_case_metrics() -> tuple[str, ...]:
@@ -380,6 +416,14 @@ class SweepSpec:
         if isinstance(self.draws, bool) or not isinstance(self.draws, int) or self.draws < 1:
             raise _err(
                 "sweep.draws", "a positive integer", self.draws, "Ask for at least one draw."
+            )
+        n_runs = self.draws * max(1, len(self.controllers))
+        if n_runs > MAX_RUNS:
+            raise ConfigError(
+                f"sweep.draws: {self.draws} draws x {len(self.controllers)} controller(s) = "
+                f"{n_runs} runs, more than one sweep holds ({MAX_RUNS}; every run's "
+                "configuration is built in memory first, about 6 KiB each). Ask for fewer "
+                "draws, or split the study into several sweeps with different seeds."
             )
         if self.design not in DESIGNS:
             raise ConfigError(
@@ -707,6 +751,7 @@ def parse_spec(data: Mapping[str, Any]) -> SweepSpec:
     for path, tab in _flatten_params(params):
         _split(path)
         pspecs.append(_parse_dist(path, tab))
+    _check_set_vs_params(base_set, entries, pspecs)
     return SweepSpec(
         name=name,
         draws=draws,
@@ -721,6 +766,26 @@ def parse_spec(data: Mapping[str, Any]) -> SweepSpec:
         base_config=base_config,
         runner=runner,
     )
+
+
+def _check_set_vs_params(
+    base_set: Sequence[tuple[str, Any]],
+    entries: Sequence[ControllerEntry],
+    pspecs: Sequence[ParamSpec],
+) -> None:
+    """A path both fixed (``set``) and drawn (``[params]``) is ambiguous: refuse it."""
+    drawn = {p.path for p in pspecs}
+    tables = [("base.set", base_set)]
+    tables += [(f"controllers.{e.label}.set", e.set) for e in entries]
+    for where, pairs in tables:
+        for path, _ in pairs:
+            clash = [d for d in drawn if d == path or d.startswith(path + ".")]
+            if clash:
+                raise ConfigError(
+                    f"{where}: {path!r} is fixed there and drawn in [params] ({clash}); the "
+                    "draw would replace the fixed value in every run. Keep one of them: "
+                    f"remove {path!r} from the set table or its [params] entry."
+                )
 
 
 def _flatten_params(params: Mapping[str, Any]) -> list[tuple[str, Any]]:
@@ -738,13 +803,22 @@ def _flatten_params(params: Mapping[str, Any]) -> list[tuple[str, Any]]:
     return out
 
 
-def load_spec(path: str | Path) -> SweepSpec:
+def load_spec(path: str | Path, allow_runner: bool = False) -> SweepSpec:
     """Read and validate a sweep specification TOML file.
 
     ``path`` may also name a shipped example (``"paper_robustness"`` finds
-    ``telecrane/scenarios/sweeps/paper_robustness.toml``).
+    ``telecrane/scenarios/sweeps/paper_robustness.toml``). A file whose ``sweep.runner`` is
+    not a registered runner (:func:`register_runner`) is refused unless ``allow_runner``: a
+    specification file is data, except when it names a runner, which is code.
     """
+    from telecrane.config import read_text_file
+
     p = Path(path)
+    if p.is_dir():
+        raise ConfigError(
+            f"sweep specification {str(p)!r} is a folder, not a file; give the path of a "
+            ".toml file (or the name of a shipped example)."
+        )
     if not p.exists():
         shipped = Path(__file__).resolve().parent.parent / "scenarios" / "sweeps"
         cand = shipped / (p.name if p.suffix == ".toml" else f"{p.name}.toml")
@@ -756,10 +830,13 @@ def load_spec(path: str | Path) -> SweepSpec:
                 f"sweep specification {str(path)!r} not found (shipped examples: {avail})."
             )
     try:
-        data = tomllib.loads(p.read_text())
+        data = tomllib.loads(read_text_file(p, "sweep specification"))
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{p}: not valid TOML: {exc}") from None
     try:
-        return parse_spec(data)
+        spec = parse_spec(data)
     except ConfigError as exc:
         raise ConfigError(f"{p}: {exc}") from None
+    if not allow_runner:
+        check_runner_trusted(spec.runner, str(p))
+    return spec

@@ -25,14 +25,14 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
-import os
 import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
 from telecrane import __version__
 from telecrane.errors import ConfigError
+from telecrane.outdir import LOCK_NAME, atomic_write_bytes
+from telecrane.provenance import provenance
 from telecrane.sweep.spec import SweepSpec
 
 __all__ = ["SpecMismatchError", "SweepStore"]
@@ -65,18 +65,50 @@ class SpecMismatchError(ConfigError):
 
 
 def _atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically: temporary file in the same folder, fsync, replace."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
+    """Write ``data`` to ``path`` atomically (:func:`telecrane.outdir.atomic_write_bytes`)."""
+    atomic_write_bytes(path, data)
+
+
+def _diff_keys(old: Any, new: Any, prefix: str = "") -> list[str]:
+    """Dotted keys whose values differ between two plain-data trees (added/removed too)."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        out: list[str] = []
+        for k in sorted(set(old) | set(new), key=str):
+            key = f"{prefix}{k}"
+            if k not in old or k not in new:
+                out.append(key)
+            else:
+                out += _diff_keys(old[k], new[k], f"{key}.")
+        return out
+    if isinstance(old, list) and isinstance(new, list) and len(old) == len(new):
+        out = []
+        for i, (a, b) in enumerate(zip(old, new, strict=True)):
+            out += _diff_keys(a, b, f"{prefix}{i}.")
+        return out
+    return [] if old == new else [prefix[:-1] if prefix.endswith(".") else prefix]
+
+
+def _valid_record(rec: Any, run_id: str) -> bool:
+    """Whether a part file's content is a whole run record of ``run_id`` (types included)."""
+    if not isinstance(rec, dict) or rec.get("run_id") != run_id:
+        return False
+    kinds = {
+        "draw": int,
+        "controller": str,
+        "seed": int,
+        "inputs": dict,
+        "outputs": dict,
+        "status": str,
+        "message": str,
+        "t_fail": (int, float, type(None)),
+        "wall_time": (int, float),
+    }
+    for key, kind in kinds.items():
+        if key not in rec or not isinstance(rec[key], kind) or isinstance(rec[key], bool):
+            return False
+    return all(
+        isinstance(v, int | float) and not isinstance(v, bool) for v in rec["outputs"].values()
+    )
 
 
 class SweepStore:
@@ -104,6 +136,7 @@ class SweepStore:
     ) -> None:
         self.out = Path(out)
         self.spec = spec
+        self.bases = bases
         self.digest = _digest(spec, bases)
         self.parts = self.out / "parts"
         self.figures = self.out / "figures"
@@ -120,16 +153,15 @@ class SweepStore:
             for name in _OWN_DIRS:
                 shutil.rmtree(self.out / name, ignore_errors=True)
         if meta_path.exists():
-            meta = json.loads(meta_path.read_text())
+            meta = self._read_meta(meta_path)
             if meta.get("digest") != self.digest:
                 raise SpecMismatchError(
-                    f"{self.out} holds a sweep of a different specification or base scenario "
-                    f"(digest {str(meta.get('digest'))[:12]}..., this one "
-                    f"{self.digest[:12]}...). Use a new --out folder, or --force to delete the "
+                    f"{self.out} holds a sweep of a different specification or base scenario: "
+                    f"{self._changes(meta)}. Use a new --out folder, or --force to delete the "
                     "old results and start over."
                 )
         elif self.out.exists() and any(
-            p.name not in _OWN_FILES + _OWN_DIRS for p in self.out.iterdir()
+            p.name not in _OWN_FILES + _OWN_DIRS + (LOCK_NAME,) for p in self.out.iterdir()
         ):
             raise ConfigError(
                 f"{self.out} is not empty and holds no sweep (no sweep.json). Choose an empty "
@@ -139,10 +171,48 @@ class SweepStore:
         if not meta_path.exists():
             meta = {
                 "digest": self.digest,
+                "bases": self.bases,
                 "telecrane_version": __version__,
+                "provenance": provenance(),
                 "spec": self.spec.to_dict(),
             }
             _atomic_write_bytes(meta_path, json.dumps(meta, indent=2).encode())
+
+    @staticmethod
+    def _read_meta(path: Path) -> dict[str, Any]:
+        try:
+            meta = json.loads(path.read_text(encoding="utf-8"))
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise ConfigError(
+                f"{path}: corrupt ({type(exc).__name__}: {exc}); this file binds the folder to "
+                "its specification, so the runs in it cannot be vouched for. Use --force to "
+                "start over, or a new --out folder."
+            ) from None
+        if not isinstance(meta, dict):
+            raise ConfigError(f"{path}: expected a JSON object; use --force to start over.")
+        return meta
+
+    def _changes(self, meta: dict[str, Any]) -> str:
+        """Which keys differ between the stored sweep and this one (for the refusal)."""
+        old_spec = meta.get("spec")
+        parts = []
+        if isinstance(old_spec, dict):
+            keys = _diff_keys(old_spec, self.spec.to_dict())
+            if keys:
+                parts.append(f"changed specification keys {keys[:10]}")
+        old_bases = meta.get("bases")
+        if isinstance(old_bases, dict) and self.bases is not None:
+            new_bases = json.loads(json.dumps(self.bases))
+            keys = _diff_keys(old_bases, new_bases)
+            if keys:
+                parts.append(f"changed base-scenario keys {keys[:10]}")
+        if not parts:
+            old_v = meta.get("telecrane_version")
+            parts.append(
+                "the same specification, but the resolved base scenarios differ (stored by "
+                f"telecrane {old_v}, this is {__version__}: the package's defaults changed)"
+            )
+        return "; ".join(parts)
 
     # ----------------------------------------------------------------- parts
     def part_path(self, run_id: str) -> Path:
@@ -157,8 +227,10 @@ class SweepStore:
     def completed(self) -> dict[str, dict[str, Any]]:
         """The records already on disk, by run id.
 
-        Temporary files of an interrupted write are removed; a part that does not parse (which
-        atomic writes exclude, but a disk may still corrupt) is deleted so the run is redone.
+        Temporary files of an interrupted write are removed; a part that does not parse or is
+        not a whole record of its run (wrong types, a missing key, a string metric: which
+        atomic writes exclude, but a disk or a hand may still corrupt) is deleted so the run
+        is redone.
         """
         done: dict[str, dict[str, Any]] = {}
         for p in self.parts.iterdir():
@@ -169,11 +241,37 @@ class SweepStore:
             if p.suffix != ".json":
                 continue
             try:
-                rec = json.loads(p.read_text())
-                done[rec["run_id"]] = rec
-            except (json.JSONDecodeError, KeyError, UnicodeDecodeError):
+                rec = json.loads(p.read_text(encoding="utf-8"))
+            except (json.JSONDecodeError, UnicodeDecodeError):
+                rec = None
+            if _valid_record(rec, p.stem):
+                done[p.stem] = rec
+            else:
                 p.unlink()
         return done
+
+    def matching(self, records: dict[str, dict[str, Any]], tasks: Any) -> dict[str, dict[str, Any]]:
+        """The records that belong to their task (same draw, controller, seed and inputs).
+
+        A part that is whole but describes another run (edited by hand) is deleted, so the
+        run is redone rather than mixed into the table.
+        """
+        by_id = {t.run_id: t for t in tasks}
+        keep = {}
+        for run_id, rec in records.items():
+            t = by_id.get(run_id)
+            same = t is not None and (
+                rec["draw"] == t.draw
+                and rec["controller"] == t.controller
+                and rec["seed"] == t.seed
+                and json.loads(json.dumps(t.inputs)) == rec["inputs"]
+            )
+            if same:
+                keep[run_id] = rec
+            else:
+                with contextlib.suppress(FileNotFoundError):
+                    self.part_path(run_id).unlink()
+        return keep
 
     def write_bytes(self, name: str, data: bytes) -> Path:
         """Write a consolidated file (``results.parquet`` ...) atomically; returns its path."""
