@@ -57,11 +57,15 @@ def main() -> int:
     ap.add_argument("--t-end", type=float, default=10.0, help="episode horizon [s]")
     ap.add_argument("--episodes", type=int, default=3, help="evaluation episodes")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--raw-reward", action="store_true", help="train on the raw reward (no VecNormalize)"
+    )
     args = ap.parse_args()
     try:
         from stable_baselines3 import PPO
         from stable_baselines3.common.evaluation import evaluate_policy
         from stable_baselines3.common.monitor import Monitor
+        from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
     except ImportError:
         print(
             "train_policy: needs stable-baselines3 (and torch); install them with "
@@ -74,12 +78,18 @@ def main() -> int:
     import telecrane.envs  # noqa: F401
 
     env_kwargs = {"t_end": args.t_end, "observation": "normalized", "disturbance": "none"}
-    env = gymnasium.make("telecrane/TelescopicCrane-v0", **env_kwargs)
+
+    def make():
+        return Monitor(gymnasium.make("telecrane/TelescopicCrane-v0", **env_kwargs))
+
+    env = DummyVecEnv([make])
+    if not args.raw_reward:  # the returns span 1e1 ... 1e3: PPO wants them scaled
+        env = VecNormalize(env, norm_obs=False, norm_reward=True)
     model = PPO("MlpPolicy", env, seed=args.seed, verbose=0, device="cpu")
     t0 = time.perf_counter()
     model.learn(total_timesteps=args.timesteps)
     train_s = time.perf_counter() - t0
-    eval_env = Monitor(gymnasium.make("telecrane/TelescopicCrane-v0", **env_kwargs))
+    eval_env = make()  # the raw reward: the number compared with the NFOC's
     ppo_mean, ppo_std = evaluate_policy(
         model, eval_env, n_eval_episodes=args.episodes, deterministic=True
     )
