@@ -11,7 +11,7 @@ key overrides one field of the resolved scenario, in the layout of ``Scenario.to
     t_end = 30.0
 
     [preset]
-    controller = "nfoc"          # nfoc | foc | smc | pid | pid-stabilised
+    controller = "nfoc"          # nfoc | nfoc-robust | foc | smc | pid | pid-stabilised
     alpha = 0.9                  # 0 < alpha <= 1
     disturbance = "wind+faults"  # none | wind | wind+faults
     uncertainty = { mp = 0.5 }   # relative parameter changes of the true plant
@@ -333,11 +333,9 @@ def _check_preset_contradictions(
 
 
 def _controller_names() -> list[str]:
-    try:
-        from telecrane.controllers import CONTROLLERS
-    except ImportError:  # pragma: no cover - controllers are part of the package
-        return ["nfoc", "foc", "smc", "pid", "pid-stabilised"]
-    return list(CONTROLLERS)
+    from telecrane.controllers import controller_names
+
+    return list(controller_names())
 
 
 def _crane_param_names() -> list[str]:

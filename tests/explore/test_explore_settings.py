@@ -277,3 +277,20 @@ def test_a_diverged_run_keeps_its_samples_and_the_simulators_message():
     assert all(math.isnan(v) for v in rows["a"]) and set(rows["a_text"]) == {"-"}
     assert all(not math.isnan(v) for v in rows["b"])
     assert compute.metric_rows({"a": a})["metric"] == []  # no finished run: an empty table
+
+
+def test_every_registered_controller_can_be_chosen_on_either_side():
+    """The controller menu lists the registry; each entry must have its main gains and give a
+    scenario with that controller (nfoc-robust included)."""
+    from telecrane.controllers import CONTROLLERS
+    from telecrane.explore import settings
+
+    for name in CONTROLLERS:
+        assert name in settings.MAIN_GAINS, name
+        for side in settings.SIDES:
+            s = settings.default_setting()
+            settings.update_value(s, f"{side}.controller", name)
+            scn = settings.scenario_for(s, side)
+            assert scn.controller.name == name
+            for g in settings.MAIN_GAINS[name]:
+                assert tuple(getattr(scn.controller, g)) == tuple(s[f"{side}.{g}"])

@@ -59,6 +59,7 @@ DEFAULT_CONTROLLERS: dict[str, str] = {"a": "nfoc", "b": "smc"}
 #: The gains each controller shows (fields of its config dataclass, Table 2 defaults).
 MAIN_GAINS: dict[str, tuple[str, ...]] = {
     "nfoc": ("lam", "eta"),
+    "nfoc-robust": ("eta", "observer_bandwidth"),
     "foc": ("lam", "eta"),
     "smc": ("lam", "K"),
     "pid": ("Kp", "Kd"),
