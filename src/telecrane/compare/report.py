@@ -170,7 +170,7 @@ def estimator_pairs(spec: CompareSpec) -> list[tuple[str, str]]:
 
 def _estimator_figure(spec: CompareSpec, table: pd.DataFrame, path: Path) -> Path | None:
     """Re-simulate one draw for every estimator entry and plot Lhat against L_true - L_nom."""
-    from telecrane.compare.runner import INPUTS, lumped_mismatch_or_none
+    from telecrane.compare.runner import INPUTS
     from telecrane.scenario import Scenario
     from telecrane.simulate import simulate
     from telecrane.sweep.analysis import _save
@@ -192,11 +192,9 @@ def _estimator_figure(spec: CompareSpec, table: pd.DataFrame, path: Path) -> Pat
         import dataclasses
 
         res = simulate(dataclasses.replace(Scenario.from_dict(t.config), seed=t.seed))
-        lmis = lumped_mismatch_or_none(res)
         for j, (ax, name) in enumerate(zip(row, INPUTS, strict=True)):
             ax.plot(res.t, res.Lhat[:, j], lw=1.1, label="Lhat")
-            if lmis is not None:
-                ax.plot(res.t, lmis[:, j], "--", lw=1.0, label="L_true - L_nom")
+            ax.plot(res.t, res.H[:, j], "--", lw=1.0, label="L_true - L_nom")
             ax.set_title(f"{t.controller}: {name}", fontsize=8)
             ax.tick_params(labelsize=7)
             if j == 0:
@@ -220,15 +218,6 @@ def _estimator_blocks(
     from telecrane.compare.runner import T_EST_FRACTION
 
     blocks: list[Any] = [Heading("Estimator: Lhat against L_true - L_nom", 2)]
-    try:
-        import telecrane.mismatch  # noqa: F401
-    except ImportError:
-        blocks.append(
-            Para(
-                "telecrane.mismatch is not available in this installation, so the lumped "
-                "mismatch L_true - L_nom was not computed and Lhat is not compared with it."
-            )
-        )
     rows, recs = [], []
     for c in dict.fromkeys(table["controller"]):
         if not _has_estimator(table, c):

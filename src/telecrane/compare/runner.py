@@ -13,7 +13,7 @@ in deg for psi and theta and m for q and s; NaN when a run of the pair diverged.
 
 For a controller with an estimator switched on (``use_estimator = true``) it also compares the
 estimate ``Lhat`` with what it should learn, the lumped mismatch ``L = L_true - L_nom`` of
-:func:`telecrane.mismatch.lumped_mismatch` (when that module exists), after the transient
+:mod:`telecrane.mismatch`, recorded by the simulator as ``result.H``, after the transient
 (``t >= T_EST_FRACTION * t_end``), per channel ``Mh, Fl, Fe``:
 
 - ``Lmis_rms_<u>`` and ``Lhat_rms_<u>``: RMS of L and of Lhat (N m or N),
@@ -35,7 +35,6 @@ __all__ = [
     "INPUTS",
     "T_EST_FRACTION",
     "estimator_metrics",
-    "lumped_mismatch_or_none",
     "run_single",
     "run_with_deviations",
 ]
@@ -44,15 +43,6 @@ __all__ = [
 T_EST_FRACTION = 1.0 / 3.0
 #: The actuated channels.
 INPUTS = ("Mh", "Fl", "Fe")
-
-
-def lumped_mismatch_or_none(res: Any) -> np.ndarray | None:
-    """``telecrane.mismatch.lumped_mismatch(res)`` (n, 3), or None if that module is absent."""
-    try:
-        from telecrane.mismatch import lumped_mismatch
-    except ImportError:
-        return None
-    return np.asarray(lumped_mismatch(res), dtype=float)
 
 
 def estimator_metrics(t: np.ndarray, lhat: np.ndarray, lmis: np.ndarray, t_from: float) -> dict:
@@ -99,9 +89,8 @@ def _metrics(res: Any, scn: Any, config: dict) -> dict[str, Any]:
     out["message"] = res.message
     out["t_fail"] = float(res.t_fail)
     if (config.get("controller") or {}).get("use_estimator") is True and res.ok:
-        lmis = lumped_mismatch_or_none(res)
-        if lmis is not None:
-            out.update(estimator_metrics(res.t, res.Lhat, lmis, T_EST_FRACTION * scn.t_end))
+        # res.H: the lumped mismatch the simulator records (telecrane.mismatch)
+        out.update(estimator_metrics(res.t, res.Lhat, res.H, T_EST_FRACTION * scn.t_end))
     return out
 
 
