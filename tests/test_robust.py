@@ -138,3 +138,11 @@ def test_results_record_the_mismatch_and_plot_it(short_runs, tmp_path):
     fig = plotting.figure_lhat({"case 1": r}, show_mismatch=True)
     assert all(len(ax.lines) == 2 for ax in fig.axes)
     assert all(len(ax.lines) == 1 for ax in plotting.figure_lhat({"case 1": r}).axes)
+
+
+def test_mismatch_can_be_skipped_without_changing_the_run():
+    """simulate(mismatch=False) (what run_case uses) leaves H NaN and everything else equal."""
+    scn = paper_scenario("nfoc-robust", alpha=1.0, t_end=1.0)
+    full, bare = simulate(scn), simulate(scn, mismatch=False)
+    assert np.all(np.isnan(bare.H)) and np.all(np.isfinite(full.H))
+    assert np.array_equal(full.x, bare.x) and np.array_equal(full.Lhat, bare.Lhat)

@@ -670,7 +670,11 @@ def _run_continuous(st: _Setup):
 
 # ----------------------------------------------------------------------------- public API
 def simulate(
-    scn: Scenario, engine: str | None = None, *, max_memory: int | str | None = None
+    scn: Scenario,
+    engine: str | None = None,
+    *,
+    max_memory: int | str | None = None,
+    mismatch: bool = True,
 ) -> SimulationResult:
     """Run one closed-loop scenario and return its labelled result.
 
@@ -687,6 +691,10 @@ def simulate(
         allocated) when its estimated memory exceeds this many bytes (or a size such as
         ``"8GiB"``). None: ``$TELECRANE_MAX_MEMORY``, else 2 GiB. ``scn.store_every`` keeps every
         N-th sample only, for long runs.
+    mismatch : bool
+        Fill ``result.H``, the lumped mismatch that ``Lhat`` estimates
+        (:mod:`telecrane.mismatch`, one compiled pass over the samples, about 7 % of a run);
+        False leaves it NaN, for callers that keep only metrics (:func:`run_case`).
 
     Returns
     -------
@@ -730,11 +738,12 @@ def simulate(
             u_bad = "non-finite"
         status = "diverged"
         message = _message(code, t_fail, np.asarray(x_fail), u_bad, scn.bounds, extra)
-    from telecrane.mismatch import mismatch_along
-
     t_k, x_k, u_k = _trim(t_out, keep), _trim(x_out, keep), _trim(u_out, keep)
-    # the lumped mismatch Lhat estimates, known in simulation (telecrane.mismatch)
-    H = mismatch_along(scn, t_k, x_k, u_k) if t_k.shape[0] else np.empty((0, 3))
+    H = None  # NaN in the result
+    if mismatch and t_k.shape[0]:
+        from telecrane.mismatch import mismatch_along
+
+        H = mismatch_along(scn, t_k, x_k, u_k)
     return SimulationResult(
         t=t_k,
         x=x_k,
@@ -769,7 +778,7 @@ def run_case(config: dict, seed: int) -> dict:
     scn = Scenario.from_dict(config)
     scn = dataclasses.replace(scn, seed=int(seed))
     t0 = time.perf_counter()
-    res = simulate(scn)
+    res = simulate(scn, mismatch=False)  # only metrics are returned
     wall = time.perf_counter() - t0
     out: dict[str, Any] = dict(summary(res))
     out["status"] = res.status
