@@ -21,6 +21,8 @@ import argparse
 from collections.abc import Callable
 from pathlib import Path
 
+from telecrane.commands.simulate import add_case_options
+
 
 def _register_c(targets: argparse._SubParsersAction) -> None:
     p = targets.add_parser(
@@ -40,15 +42,7 @@ def _register_c(targets: argparse._SubParsersAction) -> None:
         metavar="SCENARIO.toml",
         help="a scenario file (telecrane.config.load_scenario); omit to use the paper's",
     )
-    p.add_argument(
-        "--controller", default=None, help="nfoc (default), foc, smc, pid or pid-stabilised"
-    )
-    p.add_argument("--alpha", type=float, default=None, help="fractional order, 0 < alpha <= 1")
-    p.add_argument(
-        "--disturbance",
-        default=None,
-        help="none (default), wind or wind+faults (baked into the foc oracle only)",
-    )
+    add_case_options(p, " (baked into the foc oracle only)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument(
         "--t-end", dest="t_end", type=float, default=None, help="horizon [s] the tables cover (45)"

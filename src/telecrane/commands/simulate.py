@@ -39,6 +39,24 @@ OUTPUT_FILES = (
 )
 
 
+def add_case_options(p: argparse.ArgumentParser, disturbance_help: str = "") -> None:
+    """``--controller``, ``--alpha``, ``--disturbance``: the paper case of a command.
+
+    Shared by ``simulate``, ``export c`` and ``export fmu``; :func:`_build_scenario` reads them.
+    """
+    p.add_argument(
+        "--controller",
+        default=None,
+        help="nfoc (default), nfoc-robust, foc, smc, pid or pid-stabilised",
+    )
+    p.add_argument("--alpha", type=float, default=None, help="fractional order, 0 < alpha <= 1")
+    p.add_argument(
+        "--disturbance",
+        default=None,
+        help=f"none (default), wind or wind+faults{disturbance_help}",
+    )
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "simulate",
@@ -58,17 +76,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="SCENARIO.toml",
         help="a scenario file (telecrane.config.load_scenario); omit to use the paper's",
     )
-    p.add_argument(
-        "--controller",
-        default=None,
-        help="nfoc (default), foc, smc, pid or pid-stabilised",
-    )
-    p.add_argument("--alpha", type=float, default=None, help="fractional order, 0 < alpha <= 1")
-    p.add_argument(
-        "--disturbance",
-        default=None,
-        help="none (default), wind or wind+faults",
-    )
+    add_case_options(p)
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--t-end", dest="t_end", type=float, default=None, help="horizon [s] (45)")
     p.add_argument("--ts", dest="Ts", type=float, default=None, help="controller period [s] (1e-3)")

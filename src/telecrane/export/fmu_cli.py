@@ -17,6 +17,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from telecrane.commands.simulate import add_case_options
+
 __all__ = ["register", "run"]
 
 
@@ -46,9 +48,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="plant (inputs Mh, Fl, Fe), controller (inputs the ten states) or closed-loop",
     )
     p.add_argument("--out", required=True, metavar="FILE.fmu", help="the FMU to write")
-    p.add_argument("--controller", default=None, help="nfoc (default), foc, smc, pid, ...")
-    p.add_argument("--alpha", type=float, default=None, help="fractional order, 0 < alpha <= 1")
-    p.add_argument("--disturbance", default=None, help="none (default), wind or wind+faults")
+    add_case_options(p)
     p.add_argument(
         "--t-end",
         dest="t_end",
