@@ -22,6 +22,8 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
+from telecrane.sweep.analysis import wilson_interval
+
 __all__ = [
     "BOOTSTRAP",
     "failure_table",
@@ -39,14 +41,9 @@ def _labels(df: pd.DataFrame) -> list[str]:
     return list(dict.fromkeys(df["controller"]))
 
 
-def wilson_ci(k: int, n: int) -> tuple[float, float]:
-    """95 % Wilson score interval of ``k`` failures in ``n`` runs (``scipy.stats.binomtest``)."""
-    from scipy.stats import binomtest
-
-    if n == 0:
-        return (math.nan, math.nan)
-    ci = binomtest(int(k), int(n)).proportion_ci(confidence_level=0.95, method="wilson")
-    return (float(ci.low), float(ci.high))
+#: 95 % Wilson score interval of ``k`` failures in ``n`` runs: the sweep's own
+#: (:func:`telecrane.sweep.analysis.wilson_interval`, ``scipy.stats.binomtest``).
+wilson_ci = wilson_interval
 
 
 def failure_table(df: pd.DataFrame) -> pd.DataFrame:
