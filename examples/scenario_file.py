@@ -18,7 +18,7 @@ from pathlib import Path
 
 from telecrane.config import dump_scenario, load_scenario
 from telecrane.metrics import output_metrics
-from telecrane.paper_data import paper_value
+from telecrane.paper import paper_value
 from telecrane.simulate import simulate
 
 SECTION_41 = """

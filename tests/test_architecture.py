@@ -46,10 +46,12 @@ def _within(name: str, packages: tuple[str, ...]) -> bool:
 #: package -> the telecrane packages its modules may import (itself always allowed)
 ALLOWED = {
     "telecrane.fractional": ("telecrane.errors",),
-    "telecrane.crane": ("telecrane.errors",),
+    "telecrane.paper": ("telecrane.errors",),  # the paper's facts: plain data, read by all
+    "telecrane.crane": ("telecrane.errors", "telecrane.paper"),
     "telecrane.signals": ("telecrane.errors",),
     "telecrane.controllers": (
         "telecrane.errors",
+        "telecrane.paper",
         "telecrane.crane",
         "telecrane.fractional",
         "telecrane.disturbances",  # the FOC oracle is handed the true disturbances

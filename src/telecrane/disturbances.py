@@ -19,8 +19,10 @@ import numpy as np
 
 from telecrane.crane.params import CraneParams
 from telecrane.errors import ConfigError, ModelError
+from telecrane.paper.setup import SECTION_4_2_FAULTS, SECTION_4_2_WIND, SECTION_4_3_CASES
 
 __all__ = [
+    "DISTURBANCES",
     "PAPER_UNCERTAINTY_CASES",
     "ActuatorFaults",
     "ParameterUncertainty",
@@ -47,6 +49,12 @@ def _triple(cls: str, name: str, v: Any, *, positive: bool = False, nonneg: bool
 # --------------------------------------------------------------------------- wind
 
 
+#: The disturbance presets of the paper's Section 4 (``paper_scenario(disturbance=...)``, scenario
+#: files' ``[preset]``, sweeps, tuning, the Gymnasium env): no disturbance, the wind pulse (62)
+#: alone, or the wind pulse and the actuator faults (8).
+DISTURBANCES: tuple[str, ...] = ("none", "wind", "wind+faults")
+
+
 @dataclass(frozen=True)
 class WindPulse:
     """Wind loads (62) ``w_i = A_i k_i c_i n_i chi_i qw`` as a rectangular pulse in time.
@@ -56,21 +64,21 @@ class WindPulse:
     ``[312.075, 99.0, 4.921875] N``. The generalised forces follow the model's ``wind_map``.
     """
 
-    qw: float = 250.0
+    qw: float = SECTION_4_2_WIND["qw"]
     """q_w: wind intensity (dynamic pressure) [N/m^2]."""
-    A: tuple[float, float, float] = (4.5, 2.5, 0.25)
+    A: tuple[float, float, float] = SECTION_4_2_WIND["A"]
     """A_i: areas of wind resistance (base, top, payload) [m^2]."""
-    k: tuple[float, float, float] = (0.4, 0.3, 0.25)
+    k: tuple[float, float, float] = SECTION_4_2_WIND["k"]
     """k_i: height coefficients of the wind pressure [-]."""
-    c: tuple[float, float, float] = (0.73, 0.6, 0.3)
+    c: tuple[float, float, float] = SECTION_4_2_WIND["c"]
     """c_i: aerodynamic coefficients [-]."""
-    n: tuple[float, float, float] = (1.0, 1.1, 1.05)
+    n: tuple[float, float, float] = SECTION_4_2_WIND["n"]
     """n_i: overload coefficients [-]."""
-    chi: tuple[float, float, float] = (0.95, 0.8, 1.0)
+    chi: tuple[float, float, float] = SECTION_4_2_WIND["chi"]
     """chi_i: structural tightness coefficients [-]."""
-    t_on: float = 20.0
+    t_on: float = SECTION_4_2_WIND["t_on"]
     """start of the pulse [s] (inclusive)."""
-    t_off: float = 25.0
+    t_off: float = SECTION_4_2_WIND["t_off"]
     """end of the pulse [s] (exclusive)."""
     scale: float = 1.0
     """multiplier of all three forces [-] (0 switches the wind off; negative reverses it)."""
@@ -166,13 +174,13 @@ class ActuatorFaults:
     the model's option (use :meth:`for_model`).
     """
 
-    delta: tuple[float, float, float] = (1.5e-5, 1.2e-5, 1.4e-5)
+    delta: tuple[float, float, float] = SECTION_4_2_FAULTS["delta"]
     """Delta = diag(Delta1, Delta2, Delta3): fault gains [-] (Table 1)."""
     rate: tuple[float, float, float] = (1.0, 1.0, 1.0)
     """a_i: onset rates of beta_i [1/s] (not given in the paper; spec item 9)."""
-    t_on: tuple[float, float, float] = (30.0, 25.0, 32.0)
+    t_on: tuple[float, float, float] = SECTION_4_2_FAULTS["t_on"]
     """onset times t_f of the three faults [s]."""
-    t_off: tuple[float, float, float] = (math.inf, 30.0, math.inf)
+    t_off: tuple[float, float, float] = SECTION_4_2_FAULTS["t_off"]
     """end times of the three faults [s] (inclusive; inf = never ends)."""
     luff_loss: float = 0.8
     """the 0.8 of Phi2 = -0.8 Fl: fraction of the luffing force lost [-]."""
@@ -383,9 +391,8 @@ class ParameterUncertainty:
             ) from exc
 
 
-PAPER_UNCERTAINTY_CASES = (
-    ParameterUncertainty({"mp": 1.0, "bp": -0.2, "bl": 0.1, "be": -0.1}),
-    ParameterUncertainty({"mp": -0.5, "bp": 0.2, "bl": -0.2, "be": 0.05}),
+PAPER_UNCERTAINTY_CASES = tuple(
+    ParameterUncertainty(dict(case)) for case in SECTION_4_3_CASES.values()
 )
 """The two variation cases of Section 4.3: mp = [100, -50] %, bp = [-20, 20] %,
 bl = [10, -20] %, be = [-10, 5] % (first and second entries of each range)."""

@@ -217,7 +217,7 @@ def _ts_block_note(an: Any) -> str:
 
 
 def _block_table(df: Any, block: str, ts_note: str = "") -> Table:
-    from telecrane.paper_data import METRICS, OUTPUTS
+    from telecrane.paper import METRICS, OUTPUTS
 
     header = ["metric"]
     for o in OUTPUTS:

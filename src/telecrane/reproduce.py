@@ -927,7 +927,7 @@ def comparison_table(results: Mapping[str, Any], table: int):
     """
     import pandas as pd
 
-    from telecrane.paper_data import METRICS, paper_value
+    from telecrane.paper import METRICS, paper_value
 
     rows = []
     for tab, block, ctrl, alpha, (pctrl, palpha) in TABLE_BLOCKS:
@@ -1236,7 +1236,7 @@ def analyse_faults(results: Mapping[str, Any]) -> list[dict]:
 
 def analyse_swing(results: Mapping[str, Any]) -> list[dict]:
     """Swing range (min, max theta in deg) of the main runs, beside the text's ranges."""
-    from telecrane.paper_data import TEXT_SWING_RANGES
+    from telecrane.paper import TEXT_SWING_RANGES
 
     rows = []
     for ctrl, alpha in (

@@ -36,6 +36,7 @@ import numpy as np
 
 from telecrane.crane.model import STATE_NAMES
 from telecrane.crane.params import CraneParams, ModelOptions
+from telecrane.disturbances import DISTURBANCES
 from telecrane.errors import ConfigError
 from telecrane.validation import check_fields, is_number, short
 
@@ -49,7 +50,6 @@ __all__ = [
 ]
 
 #: Values of ``paper_scenario(disturbance=...)``.
-DISTURBANCES = ("none", "wind", "wind+faults")
 #: Simulation schemes (spec section 3, "Numerics").
 MODES = ("sampled", "continuous")
 _PHI_D_MODES = ("consistent", "paper")

@@ -156,7 +156,7 @@ class DrawCases:
 def _overrides(path: str, cfg: Mapping[str, Any]) -> tuple[str, Any]:
     """The override that sets ``path`` in a scenario dict: a list element sets its whole list
     (``faults.delta.1`` -> ``("faults.delta", [...])``), since scenario overrides are by key."""
-    from telecrane.sweep.spec import get_path
+    from telecrane.config.paths import get as get_path
 
     parts = path.split(".")
     for i in range(1, len(parts)):

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from telecrane.errors import ConfigError
-from telecrane.paper_data import (
+from telecrane.paper import (
     METRICS,
     OUTPUTS,
     PAPER_VALUES,

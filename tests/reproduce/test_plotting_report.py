@@ -124,7 +124,7 @@ def _fake_analysis(quick: bool, Ts: float):
 
     import pandas as pd
 
-    from telecrane.paper_data import METRICS, OUTPUTS
+    from telecrane.paper import METRICS, OUTPUTS
 
     why = {
         "Mp": "run p-none diverged at t = 8.43 s",

@@ -14,7 +14,7 @@ from telecrane import reproduce as R
 from telecrane.cli import main
 from telecrane.config import load_scenario
 from telecrane.metrics import disturbance_deviation, output_metrics
-from telecrane.paper_data import paper_value
+from telecrane.paper import paper_value
 from telecrane.report import fmt
 from telecrane.results import SimulationResult
 from telecrane.scenario import Scenario

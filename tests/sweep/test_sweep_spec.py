@@ -10,9 +10,11 @@ import pytest
 from scipy import stats
 from sweep_helpers import standin_doc, standin_spec
 
+from telecrane.config.paths import assign as apply_path
+from telecrane.config.paths import get as get_path
+from telecrane.config.paths import leaf_paths
 from telecrane.errors import ConfigError
 from telecrane.sweep import Distribution, base_configs, build_tasks, load_spec, parse_spec
-from telecrane.sweep.spec import apply_path, get_path, leaf_paths
 
 
 def _doc_with(path: str, value, doc=None):

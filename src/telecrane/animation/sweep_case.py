@@ -89,9 +89,10 @@ def sweep_case(folder: str | Path, draw: int, controller: str | None = None) -> 
         Not a sweep of the simulator's runner, an unknown controller or draw, or a folder
         without the base configurations; the message lists what is valid.
     """
+    from telecrane.config.paths import assign as apply_path
     from telecrane.scenario import Scenario
     from telecrane.simulate import simulate
-    from telecrane.sweep.spec import _DEFAULT_RUNNER, apply_path
+    from telecrane.sweep.spec import _DEFAULT_RUNNER
 
     src = Path(folder)
     meta = _meta(src)

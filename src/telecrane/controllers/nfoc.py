@@ -62,6 +62,7 @@ from telecrane.controllers.switching import (
 from telecrane.crane.kernels import reduced_nb
 from telecrane.errors import ConfigError
 from telecrane.fractional import stream_step_nb
+from telecrane.paper.setup import TABLE2
 
 OUTER: tuple[str, ...] = ("riemann-liouville", "caputo")
 HISTORY: tuple[str, ...] = ("fast", "exact")
@@ -78,11 +79,11 @@ class FOLawConfig:
 
     alpha: float = 0.9
     """alpha: fractional order of the sliding manifold (25), 0 < alpha <= 1 (-)."""
-    lam: tuple[float, ...] = (0.9, 0.35, 0.6)
+    lam: tuple[float, ...] = TABLE2["nfoc"]["lam"]
     """lambda = diag(lam): convergence gains of the actuated errors (1/s^alpha)."""
-    rho: tuple[tuple[float, ...], ...] = ((1.0, 0.0), (0.0, 1.1), (0.0, 0.0))
+    rho: tuple[tuple[float, ...], ...] = TABLE2["nfoc"]["rho"]
     """rho (3x2): maps eu = [e_s, e_theta] into the actuated channels (1/s^alpha per m/rad)."""
-    eta: tuple[float, ...] = (12e-3, 15e-3, 14e-3)
+    eta: tuple[float, ...] = TABLE2["nfoc"]["eta"]
     """eta = diag(eta): switching gains (units of e per s^alpha)."""
     outer: str = "riemann-liouville"
     """Outer operator D^{2(1-alpha)}: "riemann-liouville" (spec item 17) or "caputo"."""
@@ -128,11 +129,11 @@ class NFOCConfig(FOLawConfig):
 
     name: ClassVar[str] = "nfoc"
 
-    beta: tuple[float, ...] = (2.2, 2.9, 3.1, 2.4, 3.05)
+    beta: tuple[float, ...] = TABLE2["nfoc"]["beta"]
     """beta = diag(beta): adaptation gains of the 5 RBF nodes, eq. (47) (-)."""
-    centres: tuple[float, ...] = (-0.4, -0.2, 0.0, 0.4, 0.25)
+    centres: tuple[float, ...] = TABLE2["nfoc"]["centres"]
     """c_j: scalar centre of node j, used for all 5 inputs z (rad or m; spec item 12)."""
-    widths: tuple[float, ...] = (0.15, 0.2, 0.2, 0.15, 0.15)
+    widths: tuple[float, ...] = TABLE2["nfoc"]["widths"]
     """b_j: width of node j (rad or m; spec item 12)."""
     W0: Any = None
     """W_hat(0) (5x3): initial network weights (N or N m); None = zeros (Table 2)."""

@@ -53,6 +53,7 @@ from telecrane.controllers.base import (
 )
 from telecrane.crane.kernels import reduced_nb
 from telecrane.errors import ConfigError
+from telecrane.paper.setup import TABLE2
 
 # =============================================================================================
 # printed PID (59)
@@ -65,11 +66,11 @@ class PIDConfig:
 
     name: ClassVar[str] = "pid"
 
-    Kp: tuple[float, ...] = (1.2, 1.4, 1.7)
+    Kp: tuple[float, ...] = TABLE2["pid"]["Kp"]
     """Kp = diag(Kp): proportional gains on ea (1/s^2)."""
-    Kd: tuple[float, ...] = (1.9, 1.3, 1.6)
+    Kd: tuple[float, ...] = TABLE2["pid"]["Kd"]
     """Kd = diag(Kd): derivative gains on dqa (1/s)."""
-    Ki: tuple[tuple[float, ...], ...] = ((0.8, 0.0), (0.0, 0.9), (0.0, 0.0))
+    Ki: tuple[tuple[float, ...], ...] = TABLE2["pid"]["Ki"]
     """Ki (3x2): integral gains on int eu, eu = [e_s, e_theta] (1/s^3 per m or rad)."""
 
     def __post_init__(self) -> None:

@@ -42,6 +42,7 @@ from telecrane.controllers.switching import (
     switching_code,
 )
 from telecrane.crane.kernels import reduced_nb
+from telecrane.paper.setup import TABLE2
 
 
 @dataclass(frozen=True)
@@ -50,11 +51,11 @@ class SMCConfig:
 
     name: ClassVar[str] = "smc"
 
-    lam: tuple[float, ...] = (0.8, 0.4, 0.5)
+    lam: tuple[float, ...] = TABLE2["smc"]["lam"]
     """lambda = diag(lam): sliding-surface gains (1/s)."""
-    rho: tuple[tuple[float, ...], ...] = ((1.1, 0.0), (0.0, 0.9), (0.3, 0.0))
+    rho: tuple[tuple[float, ...], ...] = TABLE2["smc"]["rho"]
     """rho (3x2): weight of eu = [e_s, e_theta] in the sliding surface (1/s per m or rad)."""
-    K: tuple[float, ...] = (250.0, 210.0, 220.0)
+    K: tuple[float, ...] = TABLE2["smc"]["K"]
     """K = diag(K): switching gains applied directly to Ua (N m, N, N)."""
     sign: str = "-"
     """Sign of the switching term: "-" (working, spec item 22) or "+" (as printed in (60))."""

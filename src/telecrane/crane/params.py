@@ -14,6 +14,7 @@ from dataclasses import dataclass, fields
 from typing import Literal, NamedTuple
 
 from telecrane.errors import ConfigError
+from telecrane.paper.setup import SECTION_4_1_INITIAL, TABLE1
 
 __all__ = [
     "CraneParams",
@@ -42,65 +43,65 @@ class CraneParams:
     :func:`dataclasses.replace` (validated again).
     """
 
-    mp: float = 300.0
+    mp: float = TABLE1["mp"]
     """m_p: payload mass [kg]."""
-    lt: float = 7.0
+    lt: float = TABLE1["lt"]
     """l_t: length of the top (telescopic) boom section [m]."""
-    lb: float = 11.0
+    lb: float = TABLE1["lb"]
     """l_b: length of the base boom section [m]."""
-    mt: float = 1200.0
+    mt: float = TABLE1["mt"]
     """m_t: mass of the top boom section [kg]."""
-    mb: float = 2200.0
+    mb: float = TABLE1["mb"]
     """m_b: mass of the base boom section [kg]."""
-    Jt: float = 13800.0
+    Jt: float = TABLE1["Jt"]
     """J_t: moment of inertia of the top section about its own centre [kg m^2]."""
-    Jb: float = 24000.0
+    Jb: float = TABLE1["Jb"]
     """J_b: moment of inertia of the base section about its own centre [kg m^2]."""
-    kp: float = 28000.0
+    kp: float = TABLE1["kp"]
     """k_p: stiffness of the load-carrying rope [N/m]."""
-    bp: float = 120.0
+    bp: float = TABLE1["bp"]
     """b_p: viscous damping of the load-carrying rope [N s/m]."""
-    kl: float = 240000.0
+    kl: float = TABLE1["kl"]
     """k_l: stiffness of the luffing cylinder [N/m]."""
-    bl: float = 450.0
+    bl: float = TABLE1["bl"]
     """b_l: viscous damping of the luffing cylinder [N s/m]."""
-    ke: float = 27000.0
+    ke: float = TABLE1["ke"]
     """k_e: stiffness of the telescopic cylinder [N/m]."""
-    be: float = 180.0
+    be: float = TABLE1["be"]
     """b_e: viscous damping of the telescopic cylinder [N s/m]."""
-    Rh: float = 0.4
+    Rh: float = TABLE1["Rh"]
     """R_h: radius of the hoisting drum [m]."""
-    Jh: float = 17090.0
+    Jh: float = TABLE1["Jh"]
     """J_h: moment of inertia of the hoisting drum [kg m^2]."""
-    a: float = 4.0
+    a: float = TABLE1["a"]
     """a: number of rope falls (reeving ratio of the hook block) [-]."""
-    d: float = 5.5
+    d: float = TABLE1["d"]
     """d = KA: distance from the boom pivot A to the cylinder's boom joint K [m]."""
-    n: float = 9.0
+    n: float = TABLE1["n"]
     """n = IA: distance from the boom pivot A to the cylinder's base joint I [m]."""
-    k: float = 0.3
+    k: float = TABLE1["k"]
     """k = KM: offset of the rope point M below the boom axis at the tip [m]."""
-    gamma: float = math.radians(45.0)
+    gamma: float = TABLE1["gamma"]
     """gamma = angle HAK of the luffing-cylinder geometry [rad] (Table 1: 45 deg)."""
-    lam: float = math.radians(5.0)
+    lam: float = TABLE1["lam"]
     """lambda = angle IAB of the luffing-cylinder geometry [rad] (Table 1: 5 deg)."""
-    eta: float = 0.97
+    eta: float = TABLE1["eta"]
     """eta: pulley efficiency [-], used only in the static extension q_bar of eq. (64)."""
-    g: float = 9.81
+    g: float = TABLE1["g"]
     """g: gravitational acceleration [m/s^2]."""
-    h0: float = 3.0
+    h0: float = TABLE1["h0"]
     """h0 = AO: height of the boom pivot above the ground [m] (only in the drawing)."""
-    r: float = 5.4
+    r: float = TABLE1["r"]
     """r = JA [m]: Table 1 lists it; it appears in no equation (kept for completeness)."""
-    m: float = 0.3
+    m: float = TABLE1["m"]
     """m = ML [m]: Table 1 lists it; it appears in no equation (kept for completeness)."""
-    phi0: float = 0.0
+    phi0: float = SECTION_4_1_INITIAL["phi0"]
     """phi_0: nominal drum angle of Section 4.1 [rad]."""
-    psi0: float = math.pi / 6.0
+    psi0: float = SECTION_4_1_INITIAL["psi0"]
     """psi_0: nominal (initial) boom luff angle of Section 4.1 [rad]."""
-    q0: float = 1.0
+    q0: float = SECTION_4_1_INITIAL["q0"]
     """q_0: nominal boom extension of Section 4.1, before the static deformation q_bar [m]."""
-    s0: float = 5.0
+    s0: float = SECTION_4_1_INITIAL["s0"]
     """s_0: nominal rope length of Section 4.1, before the static deformation s_bar [m]."""
 
     def __post_init__(self) -> None:

@@ -17,6 +17,7 @@ import numpy as np
 
 from telecrane.crane.params import CraneParams, SpringReferences
 from telecrane.errors import ConfigError
+from telecrane.paper.setup import SECTION_4_1_TARGET
 
 if TYPE_CHECKING:
     from telecrane.crane.model import CraneModel
@@ -30,7 +31,7 @@ __all__ = [
     "target",
 ]
 
-PAPER_TARGET = (math.pi / 3.0, 1.5, 3.0)
+PAPER_TARGET = SECTION_4_1_TARGET
 """(psi_d [rad], q_d [m], s_d [m]) of Section 4.1; theta_d = 0."""
 
 

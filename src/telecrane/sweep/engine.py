@@ -30,14 +30,11 @@ import traceback
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from typing import Any
 
+from telecrane.config.paths import assign as apply_path
+from telecrane.config.paths import get as get_path
+from telecrane.config.paths import unknown_path_error
 from telecrane.errors import ConfigError
-from telecrane.sweep.spec import (
-    RESERVED_COLUMNS,
-    SweepSpec,
-    apply_path,
-    get_path,
-    unknown_path_error,
-)
+from telecrane.sweep.spec import RESERVED_COLUMNS, SweepSpec
 
 __all__ = [
     "Task",

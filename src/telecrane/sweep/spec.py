@@ -52,6 +52,10 @@ from typing import Any
 
 import numpy as np
 
+from telecrane.config.paths import assign as apply_path
+from telecrane.config.paths import get as get_path
+from telecrane.config.paths import leaf_paths, parse
+from telecrane.disturbances import DISTURBANCES
 from telecrane.errors import ConfigError
 
 __all__ = [
@@ -101,7 +105,6 @@ _REGISTERED_RUNNERS: set[str] = {_DEFAULT_RUNNER}
 #: Split larger studies into several sweeps (other seeds).
 MAX_RUNS = 100_000
 _SCENARIO_MODES = ("paper", "inline")
-_DISTURBANCES = ("none", "wind", "wind+faults")
 _LABEL_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]*$")
 #: Columns of the result table that are not metrics (a metric may not take these names).
 RESERVED_COLUMNS = (
@@ -492,80 +495,6 @@ def _plain(v: Any) -> Any:
     return v
 
 
-# ------------------------------------------------------------------------ dotted paths
-def _split(path: str) -> list[str]:
-    parts = path.split(".")
-    if not path or any(p == "" for p in parts):
-        raise ConfigError(
-            f"path {path!r}: expected dotted names like 'plant.mp' or 'x0.1' (no empty parts)."
-        )
-    return parts
-
-
-def get_path(config: Mapping[str, Any], path: str) -> Any:
-    """Return the value at a dotted ``path`` of a nested dict/list; KeyError if absent."""
-    node: Any = config
-    for part in _split(path):
-        if isinstance(node, Mapping):
-            if part not in node:
-                raise KeyError(path)
-            node = node[part]
-        elif isinstance(node, list) and part.isdigit() and int(part) < len(node):
-            node = node[int(part)]
-        else:
-            raise KeyError(path)
-    return node
-
-
-def apply_path(config: dict[str, Any], path: str, value: Any) -> None:
-    """Set the value at an existing dotted ``path`` of ``config`` in place; KeyError if absent."""
-    parts = _split(path)
-    parent = get_path(config, ".".join(parts[:-1])) if len(parts) > 1 else config
-    last = parts[-1]
-    if isinstance(parent, dict) and last in parent:
-        parent[last] = value
-    elif isinstance(parent, list) and last.isdigit() and int(last) < len(parent):
-        parent[int(last)] = value
-    else:
-        raise KeyError(path)
-
-
-def leaf_paths(config: Any, prefix: str = "") -> list[str]:
-    """Every dotted path of a scalar leaf (numbers, strings, booleans, None) of ``config``."""
-    out: list[str] = []
-    if isinstance(config, Mapping):
-        for k, v in config.items():
-            out += leaf_paths(v, f"{prefix}{k}.")
-    elif isinstance(config, list):
-        for i, v in enumerate(config):
-            out += leaf_paths(v, f"{prefix}{i}.")
-    else:
-        out.append(prefix[:-1])
-    return out
-
-
-def unknown_path_error(path: str, config: Mapping[str, Any], where: str) -> ConfigError:
-    """A ConfigError for a path absent from ``config``, listing the valid numeric paths."""
-    numeric = [
-        p
-        for p in leaf_paths(config)
-        if isinstance(get_path(config, p), int | float)
-        and not isinstance(get_path(config, p), bool)
-    ]
-    close = difflib.get_close_matches(path, numeric, n=3, cutoff=0.5)
-    hint = f" Did you mean {close}?" if close else ""
-    head = path.split(".")[0]
-    if isinstance(config, Mapping) and head in config and config[head] is None:
-        hint += (
-            f" The base scenario has {head} = None (for wind or faults choose a disturbance "
-            "that includes them)."
-        )
-    return ConfigError(
-        f"{where}: unknown parameter name {path!r}: it is not a path of the scenario "
-        f"dictionary.{hint} Valid numeric paths are: {', '.join(numeric)}."
-    )
-
-
 # ------------------------------------------------------------------------ parsing
 def _parse_dist(path: str, table: Mapping[str, Any]) -> ParamSpec:
     where = f'params."{path}"'
@@ -687,9 +616,9 @@ def parse_spec(data: Mapping[str, Any]) -> SweepSpec:
             f"base.scenario: expected one of {list(_SCENARIO_MODES)}, got {scenario!r}."
         )
     disturbance = base.get("disturbance", "wind+faults")
-    if disturbance not in _DISTURBANCES:
+    if disturbance not in DISTURBANCES:
         raise ConfigError(
-            f"base.disturbance: expected one of {list(_DISTURBANCES)}, got {disturbance!r}."
+            f"base.disturbance: expected one of {list(DISTURBANCES)}, got {disturbance!r}."
         )
     if scenario == "inline" and "disturbance" in base:
         raise ConfigError(
@@ -749,7 +678,7 @@ def parse_spec(data: Mapping[str, Any]) -> SweepSpec:
         raise _err("[params]", "a table of quantities", params, 'Write [params."plant.mp"].')
     pspecs = []
     for path, tab in _flatten_params(params):
-        _split(path)
+        parse(path)
         pspecs.append(_parse_dist(path, tab))
     _check_set_vs_params(base_set, entries, pspecs)
     return SweepSpec(

@@ -46,8 +46,10 @@ from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from telecrane.config.paths import merge_strict, nest
+from telecrane.disturbances import DISTURBANCES
 from telecrane.errors import ConfigError
-from telecrane.validation import compatible, short, type_name
+from telecrane.validation import type_name
 
 if TYPE_CHECKING:  # pragma: no cover
     from telecrane.scenario import Scenario
@@ -65,8 +67,6 @@ __all__ = [
 
 #: Keys of the ``[preset]`` table (the arguments of ``paper_scenario``).
 PRESET_KEYS: tuple[str, ...] = ("controller", "alpha", "disturbance", "uncertainty")
-#: Valid values of ``preset.disturbance``.
-DISTURBANCES: tuple[str, ...] = ("none", "wind", "wind+faults")
 #: Top-level keys that belong to the file, not to the Scenario.
 FILE_KEYS: tuple[str, ...] = ("format", "description", "preset", "unset")
 #: Fields a file without ``[preset]`` must give (or list in ``unset``): what defines the case.
@@ -183,7 +183,7 @@ def scenario_from_mapping(doc: Mapping[str, Any], source: str = "<mapping>") -> 
         )
     desc = doc.pop("description", "")
     if not isinstance(desc, str):
-        raise ConfigError(f"{source}: key 'description' must be a string, got {_tname(desc)}")
+        raise ConfigError(f"{source}: key 'description' must be a string, got {type_name(desc)}")
     unset = doc.pop("unset", [])
     if not isinstance(unset, list) or not all(isinstance(u, str) for u in unset):
         raise ConfigError(
@@ -198,7 +198,7 @@ def scenario_from_mapping(doc: Mapping[str, Any], source: str = "<mapping>") -> 
         except ConfigError as exc:
             raise ConfigError(f"{source}: [preset]: {exc}") from None
         _check_preset_contradictions(preset, base, doc, source)
-        merged = _merge_strict(base, doc, source, path="")
+        merged = merge_strict(base, doc, source, extra_keys=FILE_KEYS)
     else:
         merged = doc
     for dotted in unset:
@@ -246,7 +246,7 @@ def _check_complete(doc: Mapping[str, Any], unset: list[str], source: str) -> No
 
 def _validate_preset(preset: Any, source: str) -> dict[str, Any]:
     if not isinstance(preset, Mapping):
-        raise ConfigError(f"{source}: 'preset' must be a table, got {_tname(preset)}")
+        raise ConfigError(f"{source}: 'preset' must be a table, got {type_name(preset)}")
     unknown = sorted(set(preset) - set(PRESET_KEYS))
     if unknown:
         raise ConfigError(
@@ -281,7 +281,7 @@ def _validate_preset(preset: Any, source: str) -> dict[str, Any]:
         if not isinstance(u, Mapping):
             raise ConfigError(
                 f"{source}: key 'preset.uncertainty' must be a table of relative parameter "
-                f"changes, e.g. {{ mp = 1.0, bp = -0.2 }}, got {_tname(u)}"
+                f"changes, e.g. {{ mp = 1.0, bp = -0.2 }}, got {type_name(u)}"
             )
         valid = _crane_param_names()
         for k, v in u.items():
@@ -348,37 +348,6 @@ def _crane_param_names() -> list[str]:
     return [f.name for f in dataclasses.fields(CraneParams)]
 
 
-# The type check is shared with the API, sweeps and tuning (telecrane.validation).
-_tname = type_name
-_compatible = compatible
-
-
-def _merge_strict(base: dict, new: Mapping, source: str, path: str) -> dict:
-    """Return ``base`` updated by ``new``; unknown keys and type changes are errors."""
-    out = dict(base)
-    for key, val in new.items():
-        dotted = f"{path}{key}"
-        if key not in base:
-            raise ConfigError(
-                f"{source}: unknown key {dotted!r}; valid keys"
-                f"{' in [' + path[:-1] + ']' if path else ' at the top level'} are "
-                f"{sorted(base) + ([] if path else [k for k in FILE_KEYS])}"
-            )
-        old = base[key]
-        if not _compatible(old, val):
-            raise ConfigError(
-                f"{source}: key {dotted!r} must be of type {_tname(old)} (like the default "
-                f"{_short(old)}), got {_tname(val)} {_short(val)}"
-            )
-        if isinstance(old, Mapping) and isinstance(val, Mapping):
-            out[key] = _merge_strict(dict(old), val, source, path=f"{dotted}.")
-        elif isinstance(old, float) and isinstance(val, int):
-            out[key] = float(val)
-        else:
-            out[key] = val
-    return out
-
-
 def merge_overrides(
     base: Mapping[str, Any], overrides: Mapping[str, Any], source: str = "overrides"
 ) -> dict:
@@ -388,19 +357,7 @@ def merge_overrides(
     "Ts": 2e-3}``. The same strict rules as for files apply: an unknown key is an error listing
     the valid keys, a value of another type is an error stating both types.
     """
-    nested: dict[str, Any] = {}
-    for dotted, val in overrides.items():
-        cur = nested
-        parts = dotted.split(".")
-        for p in parts[:-1]:
-            cur = cur.setdefault(p, {})
-            if not isinstance(cur, dict):
-                raise ConfigError(f"{source}: override {dotted!r} conflicts with another override")
-        cur[parts[-1]] = val
-    return _merge_strict(dict(base), nested, source, path="")
-
-
-_short = short
+    return merge_strict(dict(base), nest(overrides, source), source, extra_keys=FILE_KEYS)
 
 
 def _apply_unset(d: dict, dotted: str, source: str) -> None:
