@@ -117,7 +117,9 @@ nav:
       - telecrane.fractional: api/telecrane.fractional.md
       - telecrane.crane: api/telecrane.crane.md
       - telecrane.controllers: api/telecrane.controllers.md
-      - telecrane.simulate: api/telecrane.simulate.md
+      - telecrane.simulation: api/telecrane.simulation.md
+      - telecrane.config: api/telecrane.config.md
+      - telecrane.paper: api/telecrane.paper.md
       - telecrane.results: api/telecrane.results.md
       - telecrane.metrics: api/telecrane.metrics.md
       - telecrane.pycontrol: api/telecrane.pycontrol.md

@@ -30,7 +30,7 @@ def _children_cpu() -> float:
 
 def _simulated_run(folder: Path) -> Path:
     from telecrane.scenario import paper_scenario
-    from telecrane.simulate import simulate
+    from telecrane.simulation import simulate
 
     res = simulate(paper_scenario(controller="nfoc", alpha=0.9, disturbance="wind+faults"))
     return res.save(folder / "nfoc-a0.9-wf")

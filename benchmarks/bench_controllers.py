@@ -23,7 +23,7 @@ import numpy as np
 
 from telecrane.controllers import ActuatorLimits, make_controller
 from telecrane.crane import CraneModel
-from telecrane.crane.scenario import initial_state, target
+from telecrane.crane.operating_point import initial_state, target
 
 TS = 1e-3
 

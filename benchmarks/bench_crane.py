@@ -23,7 +23,7 @@ import numpy as np
 
 from telecrane.crane import CraneModel
 from telecrane.crane import kernels as K
-from telecrane.crane import scenario as sc
+from telecrane.crane import operating_point as sc
 from telecrane.disturbances import ActuatorFaults, WindPulse, fault_force_nb, wind_force_nb
 
 

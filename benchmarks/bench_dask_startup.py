@@ -31,7 +31,7 @@ def _case() -> dict:
 def measure(cold: bool) -> dict[str, float]:
     from dask.distributed import Client, LocalCluster
 
-    from telecrane.simulate import run_case
+    from telecrane.simulation import run_case
 
     env = {}
     tmp = None

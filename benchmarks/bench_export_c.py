@@ -9,11 +9,15 @@ by telecrane (compiled engine) to record the states x_k. Then both steps are dri
 recorded states by a loop in their own language, so no interpreter sits between samples:
 
 * C: ``telecrane export c`` output built with the strict flags (``-std=c99 ... -O2``; also
-  ``-O3``), driven by a small C loop (one ctypes call for the whole run);
+  ``-O3``, ``-O2 -march=native`` and, to show what fused multiply-adds change,
+  ``-O2 -march=native -ffp-contract=fast``), driven by a small C loop (one ctypes call for the
+  whole run);
 * Python: the compiled step ``CompiledController.step_fn`` driven by an ``@njit`` loop.
 
 Best of ``--repeat`` runs, per sample, in process CPU time (``time.process_time``: steadier
-than wall time on a shared machine). Also reported: sizeof(state) in bytes (double and
+than wall time on a shared machine); the 1-minute load average is printed beside the figures.
+For every C build the largest deviation of u from the recorded Python run is reported
+(|du| relative to the channel's peak). Also reported: sizeof(state) in bytes (double and
 ``-DTC_FLOAT``), the float32 build's cost, and its deviation from the double build on the run
 (largest |du| relative to the channel's peak, per channel: over all samples, and over the
 samples where both builds give every sliding variable the same sign; where they do not, the
@@ -26,6 +30,7 @@ from __future__ import annotations
 import argparse
 import ctypes
 import json
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -33,10 +38,10 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from telecrane.export.build import STRICT_FLAGS, build_shared
+from telecrane.export.build import STRICT_FLAGS, CCompilerError, build_shared
 from telecrane.export.c_controller import c_name, generate
 from telecrane.scenario import paper_scenario
-from telecrane.simulate import _setup, simulate
+from telecrane.simulation import prepare, simulate
 
 DP = ctypes.POINTER(ctypes.c_double)
 
@@ -104,7 +109,7 @@ def _time_c(lib, T, X, repeat: int) -> tuple[float, np.ndarray, np.ndarray]:
 
 
 def _time_python(scn, T, X, repeat: int) -> float:
-    st = _setup(scn)
+    st = prepare(scn)
     n = len(T)
     U = np.empty((n, 3))
     INFO = np.empty((n, 6))
@@ -123,6 +128,35 @@ def _time_python(scn, T, X, repeat: int) -> float:
     return best / n
 
 
+#: the double builds timed: name -> flags
+BUILDS = {
+    "c": STRICT_FLAGS,
+    "c_O3": (*STRICT_FLAGS[:-1], "-O3"),
+    "c_native": (*STRICT_FLAGS, "-march=native"),
+    "c_native_fma": (*STRICT_FLAGS, "-march=native", "-ffp-contract=fast"),
+}
+
+
+def _time_builds(scn, d: Path, T, X, u_ref, repeat: int) -> tuple[dict, np.ndarray, np.ndarray]:
+    """Per build of :data:`BUILDS`: us per sample and max |du| / peak against ``u_ref``."""
+    out: dict = {}
+    peak = np.max(np.abs(u_ref), axis=0)
+    U = E = np.empty(0)
+    for name, flags in BUILDS.items():
+        try:
+            lib = _build(scn, d / name, (), flags)
+        except CCompilerError:  # e.g. -march=native on a compiler without it
+            out[f"{name}_us"] = out[f"{name}_vs_python"] = None
+            continue
+        us, Ub, Eb = _time_c(lib, T, X, repeat)
+        out[f"{name}_us"] = 1e6 * us
+        out[f"{name}_load"] = os.getloadavg()[0]
+        out[f"{name}_vs_python"] = float(np.max(np.abs(Ub - u_ref) / peak))
+        if name == "c":
+            U, E, out["state_bytes"] = Ub, Eb, int(lib.bench_sizeof())
+    return out, U, E
+
+
 def bench(controller: str, t_end: float, repeat: int, switching: str = "sign") -> dict:
     alpha = 0.9 if controller in ("nfoc", "nfoc-robust", "foc") else None
     kw = {"switching": switching} if controller in ("nfoc", "foc", "smc") else {}
@@ -131,14 +165,12 @@ def bench(controller: str, t_end: float, repeat: int, switching: str = "sign") -
     T = np.ascontiguousarray(res.t)
     X = np.ascontiguousarray(res.x)
     with tempfile.TemporaryDirectory() as d:
-        lib = _build(scn, Path(d) / "double", ())
+        row, U, E = _time_builds(scn, Path(d), T, X, res.u, repeat)
         lib_f = _build(scn, Path(d) / "float", ("TC_FLOAT",))
-        lib_o3 = _build(scn, Path(d) / "o3", (), (*STRICT_FLAGS[:-1], "-O3"))
-        c_us, U, E = _time_c(lib, T, X, repeat)
-        o3_us, _, _ = _time_c(lib_o3, T, X, repeat)
         f_us, U_f, E_f = _time_c(lib_f, T, X, repeat)
-        size, size_f = int(lib.bench_sizeof()), int(lib_f.bench_sizeof())
+        size_f = int(lib_f.bench_sizeof())
     py_us = _time_python(scn, T, X, repeat)
+    py_load = os.getloadavg()[0]
     peak = np.max(np.abs(res.u), axis=0)
     # where float32 and double take a different sign of a sliding variable the law itself
     # jumps by the switching term (eta sgn e): those samples are counted and set apart
@@ -152,18 +184,21 @@ def bench(controller: str, t_end: float, repeat: int, switching: str = "sign") -
         "alpha": alpha,
         "samples": len(T),
         "status": res.status,
-        "c_us": 1e6 * c_us,
-        "c_O3_us": 1e6 * o3_us,
+        **row,
         "python_us": 1e6 * py_us,
-        "ratio_python_over_c": py_us / c_us,
+        "python_load": py_load,
+        "ratio_python_over_c": py_us / (1e-6 * row["c_us"]),
         "c_float_us": 1e6 * f_us,
-        "state_bytes": size,
         "state_bytes_float": size_f,
         "c_vs_python_max_abs_du_over_peak": (np.max(np.abs(U - res.u), axis=0) / peak).tolist(),
         "float_max_abs_du_over_peak": (np.max(dev_f, axis=0) / peak).tolist(),
         "float_sign_flip_samples": int(np.sum(~same_sign)),
         "float_max_abs_du_over_peak_same_sign": (np.max(dev_f[same_sign], axis=0) / peak).tolist(),
     }
+
+
+def _fmt(v: float | None, spec: str) -> str:
+    return "-" if v is None else format(v, spec)
 
 
 def main() -> None:
@@ -182,21 +217,26 @@ def main() -> None:
     args = ap.parse_args()
     rows = [bench(c, args.t_end, args.repeat, args.switching) for c in args.controllers.split(",")]
     head = (
-        f"{'controller':<16}{'samples':>8}{'C us':>8}{'C -O3':>7}{'numba us':>10}{'ratio':>7}"
-        f"{'C f32 us':>10}{'state B':>9}{'f32 B':>7}  f32 |du|/peak (all; sgn e equal: n flips)"
+        f"{'controller':<16}{'samples':>8}{'C us':>7}{'-O3':>6}{'native':>7}{'+FMA':>6}"
+        f"{'numba us':>9}{'ratio':>6}{'C f32':>7}{'state B':>8}{'f32 B':>7}{'load':>5}{'/py':>4}"
+        f"  C-python |du|/peak (O2 native +FMA); f32 |du|/peak (all; sgn e equal: n flips)"
     )
     print(head)
     for r in rows:
         name = r["controller"] + (f" a={r['alpha']:g}" if r["alpha"] else "")
-        dev = " ".join(f"{v:.1e}" for v in r["float_max_abs_du_over_peak"])
+        dev = " ".join(_fmt(r[f"{b}_vs_python"], ".0e") for b in ("c", "c_native", "c_native_fma"))
+        dev += "; " + " ".join(f"{v:.1e}" for v in r["float_max_abs_du_over_peak"])
         dev += "; " + " ".join(f"{v:.1e}" for v in r["float_max_abs_du_over_peak_same_sign"])
         dev += f": {r['float_sign_flip_samples']}"
         print(
-            f"{name:<16}{r['samples']:>8}{r['c_us']:>8.2f}{r['c_O3_us']:>7.2f}{r['python_us']:>10.2f}"
-            f"{r['ratio_python_over_c']:>7.2f}{r['c_float_us']:>10.2f}{r['state_bytes']:>9}"
-            f"{r['state_bytes_float']:>7}  {dev}"
+            f"{name:<16}{r['samples']:>8}{r['c_us']:>7.2f}{_fmt(r['c_O3_us'], '6.2f')}"
+            f"{_fmt(r['c_native_us'], '7.2f')}{_fmt(r['c_native_fma_us'], '6.2f')}"
+            f"{r['python_us']:>9.2f}{r['ratio_python_over_c']:>6.2f}{r['c_float_us']:>7.2f}"
+            f"{r['state_bytes']:>8}{r['state_bytes_float']:>7}{r['c_load']:>5.1f}"
+            f"{r['python_load']:>4.1f}  {dev}"
         )
     print("target (issue 12): C step <= 2 us per sample for nfoc at alpha = 0.9")
+    print("load: 1-minute load average after the C -O2 timing / after the numba timing")
     if args.json:
         args.json.write_text(json.dumps(rows, indent=2))
 

@@ -9,7 +9,7 @@ Times (wall and this process's CPU time; on a shared machine the CPU time is the
 number): building each FMU (gcc included); the closed-loop FMU over 45 s in one ``doStep``;
 the plant FMU and the controller FMU connected in a Python loop through fmpy (45,000
 communication steps of 1 ms, the loop of tests/export/test_fmu_loop.py). The baseline is
-:func:`telecrane.simulate.simulate` (compiled engine, after a warm-up call). It also prints
+:func:`telecrane.simulation.simulate` (compiled engine, after a warm-up call). It also prints
 the largest state difference of each FMU path against the baseline.
 """
 
@@ -51,7 +51,7 @@ def _slave(path: Path, name: str):
 def main() -> None:
     from telecrane.export.fmu import build_fmu
     from telecrane.scenario import paper_scenario
-    from telecrane.simulate import simulate
+    from telecrane.simulation import simulate
 
     scn = paper_scenario("nfoc", 0.9, "wind+faults")
     simulate(scn)  # warm-up: numba compilation and caches

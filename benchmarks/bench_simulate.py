@@ -25,7 +25,7 @@ import numba
 import numpy as np
 
 from telecrane.scenario import paper_scenario
-from telecrane.simulate import _setup, simulate
+from telecrane.simulation import prepare, simulate
 
 
 @numba.njit
@@ -37,7 +37,7 @@ def _drive(step_fn, params, state, xs, u, info):
 
 def controller_step_cost(scn, xs: np.ndarray, repeat: int) -> float:
     """Seconds per sample of the compiled controller step alone (best of ``repeat``)."""
-    st = _setup(scn)
+    st = prepare(scn)
     best = np.inf
     for i in range(repeat + 1):
         cc = st.ctrl.compile(st.nominal, st.ref, st.x0, scn.Ts, st.n)

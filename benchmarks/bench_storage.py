@@ -18,7 +18,7 @@ from pathlib import Path
 
 from telecrane.results import FORMATS, SimulationResult
 from telecrane.scenario import paper_scenario
-from telecrane.simulate import simulate
+from telecrane.simulation import simulate
 
 
 def _best(fn, repeat: int = 3) -> float:

@@ -36,7 +36,7 @@ def _fresh_process_run(config: dict, seed: int) -> float:
 
     code = (
         "import json, sys\n"
-        "from telecrane.simulate import run_case\n"
+        "from telecrane.simulation import run_case\n"
         "cfg = json.loads(sys.stdin.read())\n"
         f"run_case(cfg, {seed})\n"
     )
@@ -55,7 +55,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--dask", action="store_true", help="also time a dask LocalCluster")
     args = ap.parse_args(argv)
 
-    from telecrane.simulate import run_case
+    from telecrane.simulation import run_case
     from telecrane.sweep import build_tasks, load_spec, run_sweep
 
     spec = dataclasses.replace(load_spec("paper_robustness"), draws=args.draws)

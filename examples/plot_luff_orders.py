@@ -12,7 +12,7 @@ from pathlib import Path
 
 from telecrane.plotting import figure_output_cases, save_figure
 from telecrane.scenario import paper_scenario
-from telecrane.simulate import simulate
+from telecrane.simulation import simulate
 
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tempfile.mkdtemp())
 runs, baselines = {}, {}

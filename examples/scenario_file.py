@@ -19,7 +19,7 @@ from pathlib import Path
 from telecrane.config import dump_scenario, load_scenario
 from telecrane.metrics import output_metrics
 from telecrane.paper import paper_value
-from telecrane.simulate import simulate
+from telecrane.simulation import simulate
 
 SECTION_41 = """
 description = "Section 4.1: NFOC alpha = 0.9 with wind and faults"

@@ -224,6 +224,10 @@ def test_compare_draws_two_runs_side_by_side(run_dir, run_dir2, tmp_path):
 
 
 @pytest.mark.skipif(not mp4_available(), reason="imageio-ffmpeg (extra 'anim') not installed")
+# imageio-ffmpeg (0.8.2) read_frames closes ffmpeg's stdin/stdout pipes only when ffmpeg is
+# still running at the end; read to the end, ffmpeg has exited and the two pipes are left to
+# the garbage collector (a ResourceWarning each, third-party, not telecrane's)
+@pytest.mark.filterwarnings("ignore:unclosed file <_io.Buffered:ResourceWarning")
 def test_mp4_is_written_and_reads_back(run_dir, tmp_path):
     import imageio_ffmpeg
 

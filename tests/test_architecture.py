@@ -75,18 +75,38 @@ def test_layer_imports(package):
 
 def test_metrics_reads_results_and_knows_no_controller():
     deps = GRAPH["telecrane.metrics"]
-    assert not any(_within(d, ("telecrane.controllers", "telecrane.simulate")) for d in deps)
+    assert not any(_within(d, ("telecrane.controllers", "telecrane.simulation")) for d in deps)
+
+
+def _package(mod: str) -> str:
+    return ".".join(mod.split(".")[:2])
 
 
 def test_one_place_where_plant_and_controllers_meet():
-    """Only the simulation driver imports both the disturbed plant and the controllers."""
-    meet = sorted(
-        mod
-        for mod, deps in GRAPH.items()
-        if any(_within(d, ("telecrane.plant",)) for d in deps)
-        and any(_within(d, ("telecrane.controllers",)) for d in deps)
+    """Only the simulation package imports both the disturbed plant and the controllers."""
+    plant, ctrl = set(), set()
+    for mod, deps in GRAPH.items():
+        if any(_within(d, ("telecrane.simulation.plant",)) for d in deps):
+            plant.add(_package(mod))
+        if any(_within(d, ("telecrane.controllers",)) for d in deps):
+            ctrl.add(_package(mod))
+    assert plant & ctrl == {"telecrane.simulation"}, sorted(plant & ctrl)
+
+
+def test_nothing_imports_the_deprecated_shims():
+    """Old module paths kept for one release (they warn) are not used inside telecrane."""
+    shims = (
+        "telecrane.simulate",
+        "telecrane.plant",
+        "telecrane.paper_data",
+        "telecrane.report_html",
+        "telecrane.tuning_draws",
+        "telecrane.crane.scenario",
     )
-    assert all(_within(m, ("telecrane.simulate",)) for m in meet), meet
+    bad = sorted(
+        (mod, d) for mod, deps in GRAPH.items() for d in deps if d in shims and mod not in shims
+    )
+    assert not bad, bad
 
 
 def test_the_graph_was_read():
@@ -98,8 +118,8 @@ def test_the_graph_was_read():
 
 #: The core modules drawn in docs/architecture.md's dependency diagram.
 CORE = (
-    "fractional", "crane", "controllers", "disturbances", "plant", "signals",
-    "simulate", "results", "metrics", "scenario", "mismatch", "robust",
+    "fractional", "crane", "controllers", "disturbances", "signals", "paper",
+    "simulation", "results", "metrics", "scenario", "mismatch", "robust",
 )  # fmt: skip
 
 

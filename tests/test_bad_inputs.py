@@ -308,7 +308,7 @@ def _runner_fails(config: dict, seed: int) -> dict:
 
 def _inline(draws: int, runner: str) -> str:
     return (
-        f'[sweep]\ndraws = {draws}\nrunner = "test_bad_inputs:{runner}"\n'
+        f'[sweep]\ndraws = {draws}\nrunner = "{__name__}:{runner}"\n'
         '[base]\nscenario = "inline"\n[base.config]\na = 1.0\n[controllers.c]\n'
         '[params.a]\ndist = "uniform"\nlow = 0.0\nhigh = 1.0\n'
     )

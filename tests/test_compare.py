@@ -1,4 +1,4 @@
-"""Tests of robust tuning over draws (telecrane.tuning_draws) and of telecrane compare."""
+"""Tests of robust tuning over draws (telecrane.tuning.draws) and of telecrane compare."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from telecrane.errors import ConfigError
 from telecrane.sweep.engine import build_tasks
 from telecrane.sweep.spec import parse_spec
 from telecrane.tuning import parse_tuning_spec
-from telecrane.tuning_draws import aggregate_scores
+from telecrane.tuning.draws import aggregate_scores
 
 # A short scenario with the wind pulse and the faults inside it (3 s, Ts = 2 ms).
 _SHORT = {
@@ -62,6 +62,19 @@ _PID_P = {"controller.r": {"low": 0.1, "high": 10.0, "scale": "log"}}
 
 
 # ------------------------------------------------------------------ robust tuning over draws
+def test_tuning_draws_is_a_deprecated_alias_of_tuning_draws_module():
+    import importlib
+    import sys
+
+    import telecrane.tuning.draws as draws
+
+    sys.modules.pop("telecrane.tuning_draws", None)
+    with pytest.warns(DeprecationWarning, match="moved to telecrane.tuning.draws"):
+        old = importlib.import_module("telecrane.tuning_draws")
+    assert old.__all__ == draws.__all__
+    assert all(getattr(old, n) is getattr(draws, n) for n in draws.__all__)
+
+
 def test_tuning_draws_are_paired_and_are_the_sweeps_draws():
     smc = parse_tuning_spec(_tuning_doc("smc", _SMC_P))
     pid = parse_tuning_spec(_tuning_doc("pid-stabilised", _PID_P))

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from telecrane.crane import CraneModel, CraneParams, ModelOptions
-from telecrane.crane import scenario as sc
+from telecrane.crane import operating_point as sc
 from telecrane.disturbances import (
     PAPER_UNCERTAINTY_CASES,
     ActuatorFaults,

@@ -22,7 +22,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
 from telecrane.crane import CraneModel, CraneParams  # noqa: E402
-from telecrane.crane.scenario import initial_state  # noqa: E402
+from telecrane.crane.operating_point import initial_state  # noqa: E402
 from telecrane.disturbances import ActuatorFaults, WindPulse  # noqa: E402
 from telecrane.envs import (  # noqa: E402
     ENV_ID,
@@ -397,3 +397,107 @@ def test_gymnasium_is_optional_and_imported_lazily():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert 'pip install "telecrane[gym]"' in out.stdout, out.stdout + out.stderr
+
+
+# --------------------------------------------------------------------------- built from a Scenario
+def _episode(env, actions, seed=0):
+    obs, info = env.reset(seed=seed)
+    out = [(obs, 0.0, info["x"])]
+    for a in actions:
+        obs, r, term, trunc, info = env.step(a)
+        out.append((obs, r, info["x"]))
+        if term or trunc:
+            break
+    return out
+
+
+def test_the_default_env_is_the_paper_scenario_with_the_env_defaults():
+    from telecrane.scenario import paper_scenario
+
+    env = TelescopicCraneEnv(disturbance="wind+faults")
+    scn = env.scenario
+    assert (scn.Ts, scn.substeps, scn.t_end) == (0.01, 10, 45.0)
+    assert scn.wind == WindPulse() and scn.faults == ActuatorFaults()
+    # the termination bounds: the scenario's DivergenceBounds tightened by the EpisodeLimits
+    np.testing.assert_array_equal(
+        env.bounds.packed, [math.radians(60.0), 0.0, math.radians(85.0), 0.1, -9.0, 50.0]
+    )
+    same = TelescopicCraneEnv(
+        scenario=paper_scenario(disturbance="wind+faults", Ts=0.01, substeps=10, t_end=45.0)
+    )
+    actions = np.random.default_rng(5).uniform(-0.3, 0.3, (300, 3))
+    for (o1, r1, x1), (o2, r2, x2) in zip(
+        _episode(env, actions), _episode(same, actions), strict=True
+    ):
+        assert np.array_equal(o1, o2) and r1 == r2 and np.array_equal(x1, x2)
+
+
+def test_the_scenarios_uncertainty_acts_on_the_plant_only():
+    """A +100 % payload scenario equals a degenerate randomisation to +100 %."""
+    from telecrane.scenario import paper_scenario
+
+    heavy = paper_scenario(uncertainty={"mp": 1.0}, Ts=0.01, substeps=10, t_end=2.0)
+    env = TelescopicCraneEnv(scenario=heavy)
+    twin = TelescopicCraneEnv(t_end=2.0, randomize={"mp": (1.0, 1.0)})
+    assert env.params == CraneParams() and env.scenario.plant.mp == 2 * CraneParams().mp
+    zeros = np.zeros((200, 3))
+    a, b = _episode(env, zeros), _episode(twin, zeros)
+    assert all(np.array_equal(x1, x2) and r1 == r2 for (_, r1, x1), (_, r2, x2) in zip(a, b))
+    assert np.max(np.abs(a[-1][2] - a[0][2])) > 1e-3  # the nominal hold does not hold it
+
+
+def test_arguments_replace_the_scenarios_fields():
+    from telecrane.scenario import DivergenceBounds, paper_scenario
+
+    scn = paper_scenario(disturbance="wind", bounds=DivergenceBounds(theta_max=0.3))
+    env = TelescopicCraneEnv(scenario=scn, control_period=0.02, substeps=20, t_end=4.0)
+    assert (env.control_period, env.substeps, env.t_end, env.n_steps) == (0.02, 20, 4.0, 200)
+    assert env.disturbance == "wind" and env.bounds.theta_max == 0.3  # the stricter bound wins
+    assert TelescopicCraneEnv(scenario=scn, disturbance="none").scenario.wind is None
+    x = initial_state(CraneParams())
+    x[4] = 0.35
+    with pytest.raises(ConfigError, match=r"swing \|theta\| = 20.05 deg > 17.19 deg"):
+        env.reset(options={"x0": x})
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        ({"mode": "continuous", "controller": "smc"}, r"expected mode='sampled'"),
+        ({"sensor_noise": "on"}, r"sensor noise is not applied"),
+        ({"limits": "on"}, r"actuator limits are not applied"),
+    ],
+)
+def test_scenario_features_the_env_does_not_model_are_refused(change, match):
+    from telecrane.controllers import ActuatorLimits
+    from telecrane.scenario import SensorNoise, paper_scenario
+
+    kw = dict(change)
+    controller = kw.pop("controller", "nfoc")
+    if kw.get("sensor_noise") == "on":
+        kw["sensor_noise"] = SensorNoise(std_theta=1e-3)
+    if kw.get("limits") == "on":
+        kw["limits"] = ActuatorLimits()
+    with pytest.raises(ConfigError, match=match):
+        TelescopicCraneEnv(scenario=paper_scenario(controller, **kw))
+
+
+def test_bad_scenario_and_limits_arguments():
+    from telecrane.envs.crane_env import EpisodeLimits
+
+    with pytest.raises(ConfigError, match=r"scenario: expected a telecrane.scenario.Scenario"):
+        TelescopicCraneEnv(scenario={"Ts": 0.01})
+    with pytest.raises(ConfigError, match=r"episode_limits: expected an EpisodeLimits"):
+        TelescopicCraneEnv(episode_limits=(0.1, 1.0))
+    with pytest.raises(ConfigError, match=r"EpisodeLimits.theta_max: expected a finite number"):
+        EpisodeLimits(theta_max="1")
+    with pytest.raises(ConfigError, match=r"psi_min < psi_max"):
+        EpisodeLimits(psi_min=1.0, psi_max=0.5)
+    with pytest.raises(ConfigError, match=r"control_period <= 1 s"):
+        TelescopicCraneEnv(control_period=2.0, t_end=4.0)
+    env = TelescopicCraneEnv(episode_limits=EpisodeLimits(theta_max=1.0, s_min=0.5))
+    assert (env.bounds.theta_max, env.bounds.s_min, env.bounds.psi_max) == (
+        1.0,
+        0.5,
+        math.radians(85.0),
+    )

@@ -134,8 +134,11 @@ def test_output_metrics_frame_on_a_hand_made_run():
     assert set(frame.attrs["definitions"]) == {"Mp", "ts", "ess", "IAE"}
     flat = metrics.summary(res)
     assert flat["Mp_psi"] == pytest.approx(10.0, rel=1e-9)
-    assert flat["iae_theta"] == flat["IAE_theta"]
+    assert flat["IAE_theta"] == frame.loc["IAE", "theta"]
     assert "chattering_Fl" in flat
+    # one set of metric names: no lower-case alias of IAE
+    assert not [k for k in flat if k.startswith("iae_")]
+    assert set(flat) == set(metrics.summary(_result(t[:1], {}, ref)))  # diverged/short: NaNs
 
 
 def test_input_metrics_and_chattering():
@@ -184,3 +187,11 @@ def test_disturbance_deviation_and_diverged_summary():
     )
     flat = metrics.summary(diverged)
     assert all(math.isnan(v) for v in flat.values())
+
+
+def test_one_chattering_measure_for_metrics_and_controllers():
+    """metrics, the controllers and telecrane.signals share one chattering function."""
+    from telecrane import signals
+    from telecrane.controllers import chattering_index as from_controllers
+
+    assert metrics.chattering_index is signals.chattering_index is from_controllers

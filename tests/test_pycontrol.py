@@ -9,9 +9,9 @@ import pytest
 
 import telecrane as tc
 from telecrane.crane import INPUT_NAMES, STATE_NAMES, CraneModel
-from telecrane.crane import scenario as sc
+from telecrane.crane import operating_point as sc
 from telecrane.errors import ConfigError, ModelError
-from telecrane.simulate import simulate
+from telecrane.simulation import simulate
 
 control = pytest.importorskip("control")
 from telecrane.pycontrol import closed_loop, rope_event  # noqa: E402
@@ -78,7 +78,7 @@ def test_fractional_order_has_no_nlsys():
 
 def test_disturbed_scenario_is_refused_with_a_hint():
     scn = tc.paper_scenario(controller="smc", disturbance="wind")
-    with pytest.raises(ConfigError, match=r"telecrane\.simulate"):
+    with pytest.raises(ConfigError, match=r"telecrane\.simulation"):
         closed_loop(scn)
 
 

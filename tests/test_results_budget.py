@@ -16,7 +16,7 @@ from telecrane import budget
 from telecrane.budget import RunTooLargeError, check_run, estimate_run, parse_size
 from telecrane.errors import ConfigError
 from telecrane.scenario import DivergenceBounds, Scenario, SensorNoise, paper_scenario
-from telecrane.simulate import simulate
+from telecrane.simulation import simulate
 
 FIELDS = ("t", "x", "u", "e", "Lhat")
 

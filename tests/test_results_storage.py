@@ -284,7 +284,7 @@ def test_reprs():
 
 def test_html_repr_of_a_real_run_shows_metrics_with_units():
     from telecrane.scenario import paper_scenario
-    from telecrane.simulate import simulate
+    from telecrane.simulation import simulate
 
     res = simulate(paper_scenario("smc", t_end=2.0, Ts=1e-2), engine="numpy")
     html = res._repr_html_()
@@ -311,15 +311,9 @@ def test_cli_netcdf_option(tmp_path, capsys, monkeypatch):
 
 
 def test_sweep_json_records_the_provenance(tmp_path):
-    import sys
-    from pathlib import Path
-
-    sys.path.insert(0, str(Path(__file__).parent / "sweep"))
-    try:
-        from sweep_helpers import standin_spec
-    finally:
-        sys.path.pop(0)
     from telecrane.sweep.store import SweepStore
+
+    from .sweep.sweep_helpers import standin_spec
 
     SweepStore(tmp_path, standin_spec(draws=2), bases={"a": {"x": 1.0}})
     meta = json.loads((tmp_path / "sweep.json").read_text())

@@ -14,7 +14,7 @@ from telecrane.errors import ConfigError
 from telecrane.mismatch import lumped_mismatch, mismatch_along
 from telecrane.robust import mismatch_bound, ranges_from_sweep, switching_gains
 from telecrane.scenario import paper_scenario
-from telecrane.simulate import simulate
+from telecrane.simulation import simulate
 
 ISSUE_RANGES = {
     **{k: (-0.1, 0.1) for k in ("kp", "kl", "ke")},

@@ -20,7 +20,7 @@ from telecrane.controllers import make_config
 from telecrane.errors import ConfigError
 from telecrane.metrics import summary
 from telecrane.scenario import DivergenceBounds, paper_scenario
-from telecrane.simulate import simulate
+from telecrane.simulation import simulate
 from telecrane.tuning import (
     METRICS,
     Case,
@@ -175,7 +175,8 @@ def test_spec_parses_and_shipped_example_loads():
         ("", ("IAE_q", "IAE_z"), "unknown metric 'IAE_z'"),
         ("", ('method = "random"', 'method = "bayes"'), "method expected one of"),
         ("weights = 2\n", None, "unknown key 'weights'.*weight, disturbance"),
-        ("", ('controller = "smc"', 'controller = "smc"\nscenario = "paper"'), "excludes"),
+        ("", ('controller = "smc"', 'controller = "smc"\nscenario = "paper_smc"'), "excludes"),
+        ("", ('controller = "smc"', 'controller = "smc"\nconfig = {}'), "only used with"),
         ("", ("t_end = 2.0", "t_end = 2.0, tend = 3"), "unknown key 'tend'"),
         ("", ("budget = 4", "budget = 0"), "budget expected an integer >= 1"),
     ],
@@ -183,6 +184,31 @@ def test_spec_parses_and_shipped_example_loads():
 def test_spec_errors(extra, replace, match):
     with pytest.raises(ConfigError, match=match):
         parse_tuning_spec(_spec(extra, replace))
+
+
+def test_base_table_is_the_one_base_grammar(tmp_path):
+    """[base] of a tuning spec is telecrane.config.base's: paper (default), inline or a file."""
+    default = parse_tuning_spec(_spec()).problem.base
+    paper = parse_tuning_spec(
+        _spec("", ('controller = "smc"', 'scenario = "paper"\ncontroller = "smc"'))
+    )
+    assert paper.problem.base.to_dict() == default.to_dict()
+    inline = _spec()
+    inline["base"] = {"scenario": "inline", "config": default.to_dict()}
+    assert parse_tuning_spec(inline).problem.base.to_dict() == default.to_dict()
+    # a scenario file relative to the spec's folder, with an indexed override of a gain
+    dump_path = tmp_path / "start.toml"
+    from telecrane.config import dump_scenario
+
+    dump_scenario(default, dump_path)
+    doc = _spec()
+    doc["base"] = {"scenario": "start.toml", "set": {"controller.rho[0][1]": 0.25}}
+    base = parse_tuning_spec(doc, root=tmp_path).problem.base
+    assert base.controller.rho[0] == (default.controller.rho[0][0], 0.25)
+    assert base.controller.lam == default.controller.lam and base.t_end == default.t_end
+    with pytest.raises(ConfigError, match=r"unknown parameter name 'controller.lam\[7\]'"):
+        doc["base"]["set"] = {"controller.lam[7]": 0.25}
+        parse_tuning_spec(doc, root=tmp_path)
 
 
 def test_case_and_objective_validation():

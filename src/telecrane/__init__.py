@@ -8,12 +8,12 @@ The most used names are available at the top level (imported lazily, so ``import
 stays fast)::
 
     import telecrane as tc
-    from telecrane.simulate import simulate
 
-    res = simulate(tc.paper_scenario(controller="nfoc", alpha=0.9, disturbance="wind+faults"))
+    res = tc.simulate(tc.paper_scenario(controller="nfoc", alpha=0.9, disturbance="wind+faults"))
     print(tc.metrics.output_metrics(res))
 
-(``telecrane.simulate`` is the module; the function is ``telecrane.simulate.simulate``.)
+(``tc.simulate`` is :func:`telecrane.simulation.simulate`; the former module
+``telecrane.simulate`` is a deprecated, callable alias of it.)
 
 Subpackages
 -----------
@@ -26,7 +26,7 @@ disturbances
     Wind pulse (62), actuator faults (8), parameter uncertainty.
 controllers
     NFOC, robust FOC core (oracle), SMC, PID, stabilised PID.
-simulate, scenario, results, metrics
+simulation, scenario, results, metrics
     The one place plant, controller and disturbances meet; labelled results; metrics.
 """
 
@@ -40,7 +40,8 @@ __version__ = "0.1.0"
 _LAZY = {
     "Scenario": "telecrane.scenario",
     "paper_scenario": "telecrane.scenario",
-    "run_case": "telecrane.simulate",
+    "run_case": "telecrane.simulation",
+    "simulate": "telecrane.simulation",
     "SimulationResult": "telecrane.results",
     "CraneParams": "telecrane.crane",
     "CraneModel": "telecrane.crane",
@@ -53,7 +54,7 @@ _SUBMODULES = (
     "disturbances",
     "controllers",
     "scenario",
-    "simulate",
+    "simulation",
     "results",
     "metrics",
     "config",

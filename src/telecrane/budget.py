@@ -1,13 +1,13 @@
 """How big a run is before it runs: memory and time estimates, and the limit on memory.
 
-:func:`estimate_run` adds up what :func:`telecrane.simulate.simulate` allocates for a scenario
+:func:`estimate_run` adds up what :func:`telecrane.simulation.simulate` allocates for a scenario
 (the stored result arrays, their copies while saving, the sensor-noise draw and the fractional
 controllers' weights and histories) and gives a rough wall-time estimate; :func:`check_run`
 refuses, before anything is allocated, a run whose memory exceeds the limit, with one line that
 gives the estimate and the ways out (keep every N-th sample, a shorter horizon, a higher limit).
 
 The limit is :data:`DEFAULT_MAX_MEMORY` (2 GiB) unless raised by the ``max_memory`` argument
-of :func:`telecrane.simulate.simulate` (``telecrane simulate --max-memory``) or the environment
+of :func:`telecrane.simulation.simulate` (``telecrane simulate --max-memory``) or the environment
 variable ``TELECRANE_MAX_MEMORY`` (bytes, or a size such as ``8GiB``, ``500MB``).
 """
 

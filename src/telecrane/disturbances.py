@@ -60,7 +60,7 @@ class WindPulse:
     """Wind loads (62) ``w_i = A_i k_i c_i n_i chi_i qw`` as a rectangular pulse in time.
 
     ``[wB, wC, wp] = [w1, w2, w3]`` act on the base section, the top section and the payload
-    (spec item 24) while ``t_on <= t < t_off``, and are zero otherwise. Table 1 values give
+    (docs/model.md#item-24) while ``t_on <= t < t_off``, and are zero otherwise. Table 1 values give
     ``[312.075, 99.0, 4.921875] N``. The generalised forces follow the model's ``wind_map``.
     """
 
@@ -161,14 +161,14 @@ class ActuatorFaults:
     """Actuator faults (8): an additive generalised force ``Delta_i beta_i(t) Phi_i`` on qa.
 
     ``beta_i(t) = 1 - exp(-a_i (t - t_on_i))`` on ``t_on_i <= t <= t_off_i``, zero outside.
-    Fault functions (Table 1, spec items 10-11)::
+    Fault functions (Table 1, docs/model.md#item-10, docs/model.md#item-11)::
 
         Phi1 = c11 sin(phi) s + c12 cos(phidot) s + c13 cos(phidot) sdot     t >= 30 s
         Phi2 = -luff_loss * Fl                                               25 <= t <= 30 s
         Phi3 = c31 cos(q) s + c32 sin(qdot) s + c33 cos(qdot) sdot           t >= 32 s
 
-    ``luff_fault_mode='literal'`` (default, spec item 8) adds Delta2 beta2 Phi2 to Q2 as printed
-    (a change of Fl of order 1e-5). ``'efficiency80'`` reads Phi2 as the luffing cylinder
+    ``luff_fault_mode='literal'`` (default, docs/model.md#item-8) adds Delta2 beta2 Phi2 to Q2 as
+    printed (a change of Fl of order 1e-5). ``'efficiency80'`` reads Phi2 as the luffing cylinder
     losing ``luff_loss`` (80 %) of its force: Fl -> (1 - luff_loss beta2) Fl, i.e. the additive
     force is ``-luff_loss beta2 Fl Jua2(psi)`` (Delta2 unused); ``luff_input`` must then match
     the model's option (use :meth:`for_model`).
@@ -177,7 +177,7 @@ class ActuatorFaults:
     delta: tuple[float, float, float] = SECTION_4_2_FAULTS["delta"]
     """Delta = diag(Delta1, Delta2, Delta3): fault gains [-] (Table 1)."""
     rate: tuple[float, float, float] = (1.0, 1.0, 1.0)
-    """a_i: onset rates of beta_i [1/s] (not given in the paper; spec item 9)."""
+    """a_i: onset rates of beta_i [1/s] (not given in the paper; docs/model.md#item-9)."""
     t_on: tuple[float, float, float] = SECTION_4_2_FAULTS["t_on"]
     """onset times t_f of the three faults [s]."""
     t_off: tuple[float, float, float] = SECTION_4_2_FAULTS["t_off"]
@@ -185,7 +185,7 @@ class ActuatorFaults:
     luff_loss: float = 0.8
     """the 0.8 of Phi2 = -0.8 Fl: fraction of the luffing force lost [-]."""
     luff_fault_mode: Literal["literal", "efficiency80"] = "literal"
-    """reading of the luffing fault (spec item 8)."""
+    """reading of the luffing fault (docs/model.md#item-8)."""
     luff_input: Literal["printed", "geometric"] = "printed"
     """luffing input map used by 'efficiency80' (must equal ModelOptions.luff_input)."""
     phi1_coef: tuple[float, float, float] = (45.0, 15.0, 20.0)

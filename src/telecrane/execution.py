@@ -175,9 +175,9 @@ class Mapper:
     ) -> None:
         self.workers = check_workers(workers)
         self._pool: ProcessPoolExecutor | None = None
+        self._started = False
         if self.workers > 1:
-            with _sigint_ignored():
-                self._pool = pool(self.workers, initializer, initargs)
+            self._pool = pool(self.workers, initializer, initargs)
         elif initializer is not None:
             initializer(*initargs)
 
@@ -189,7 +189,14 @@ class Mapper:
         if self._pool is None:
             return [fn(x) for x in xs]
         chunk = chunksize or max(1, len(xs) // (4 * self.workers))
-        return list(self._pool.map(fn, xs, chunksize=chunk))
+        if self._started:
+            return list(self._pool.map(fn, xs, chunksize=chunk))
+        # the first map starts the (spawned) workers: they inherit SIGINT ignored, so a Ctrl-C
+        # while a worker is still importing cannot print a traceback there
+        with _sigint_ignored():
+            futures = self._pool.map(fn, xs, chunksize=chunk)
+        self._started = True
+        return list(futures)
 
     def close(self, abort: bool = False) -> None:
         """Shut the pool down (``abort``: cancel queued calls and terminate the workers)."""

@@ -1,8 +1,8 @@
 """Performance metrics of a closed-loop run, with their definitions.
 
 The paper (Tables 3-4) reports overshoot, settling time, steady-state error and deviations
-under wind and faults without defining them; the definitions used here are those of the
-project's specification (section 6), stated in :data:`DEFINITIONS` and in each function.
+under wind and faults without defining them; the definitions used here are
+stated in :data:`DEFINITIONS` and in each function (units: docs/model.md#item-27).
 This module only *reads* results (:class:`telecrane.results.SimulationResult` or plain arrays).
 
 For an output ``y`` (one of ``psi, q, s, theta``) with start value ``y0 = y(0)``, target ``yd``
@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from telecrane.results import INPUT_NAMES, OUTPUT_NAMES, STATE_NAMES, SimulationResult
+from telecrane.signals import chattering_index
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -57,7 +58,7 @@ __all__ = [
     "summary",
 ]
 
-#: Band of the settling time, as a fraction of the step (spec section 6).
+#: Band of the settling time, as a fraction of the step (:data:`DEFINITIONS`).
 BAND = 0.02
 
 #: The metric rows of :func:`output_metrics`.
@@ -193,18 +194,6 @@ def max_deviation(t, y, y_ref, t_from: float) -> float:
     return float(np.max(np.abs(y[:n][sel] - y_ref[:n][sel])))
 
 
-def chattering_index(t, u, method: str = "tv", cutoff: float = 10.0) -> np.ndarray:
-    """Chattering of each input: by default the total variation per second,
-    ``sum_k |u_{k+1} - u_k| / (t_n - t_0)`` (:func:`telecrane.signals.chattering_index`).
-
-    ``u`` has shape (n, m); returns shape (m,). A constant input gives 0; a square wave of
-    amplitude ``A`` switching ``f`` times per second gives ``2 A f``.
-    """
-    from telecrane.signals import chattering_index as _chattering
-
-    return np.asarray(_chattering(t, u, method=method, cutoff=cutoff), dtype=float)
-
-
 def _target(res: SimulationResult, name: str) -> float:
     return float(res.ref[STATE_NAMES.index(name)])
 
@@ -280,7 +269,7 @@ def disturbance_deviation(
     """``max_{t >= t_from} |y - y_baseline|`` per output (a pandas Series, deg or m).
 
     ``Aw = disturbance_deviation(wind_run, nominal_run, 20.0, "Aw")`` and
-    ``Af = disturbance_deviation(wind_faults_run, wind_run, 25.0, "Af")`` (spec section 6).
+    ``Af = disturbance_deviation(wind_faults_run, wind_run, 25.0, "Af")`` (docs/model.md#item-27).
     Both runs must share the time grid (the same ``Ts``).
     """
     import pandas as pd
@@ -304,9 +293,10 @@ def disturbance_deviation(
 def summary(res: SimulationResult, band: float = BAND) -> dict[str, float]:
     """Flat dict of every metric of one run: ``Mp_psi, ts_q, ess_s, IAE_theta, ...``.
 
-    Output metrics are keyed ``{metric}_{output}`` (``Mp, ts, ess, IAE``; the lower-case alias
-    ``iae_{output}`` is included too), input metrics ``{metric}_{input}`` (``peak, effort,
-    chattering``). A diverged run gives NaN for every metric (its status says why).
+    Output metrics are keyed ``{metric}_{output}`` (``Mp, ts, ess, IAE``: one set of names;
+    the lower-case ``iae_{output}`` of earlier releases is gone), input metrics
+    ``{metric}_{input}`` (``peak, effort, chattering``). A diverged run gives NaN for every
+    metric (its status says why).
     """
     out: dict[str, float] = {}
     out_rows = OUTPUT_METRICS
@@ -315,8 +305,6 @@ def summary(res: SimulationResult, band: float = BAND) -> dict[str, float]:
         for m in out_rows:
             for o in OUTPUT_NAMES:
                 out[f"{m}_{o}"] = float("nan")
-        for o in OUTPUT_NAMES:
-            out[f"iae_{o}"] = float("nan")
         for m in in_rows:
             for i in INPUT_NAMES:
                 out[f"{m}_{i}"] = float("nan")
@@ -325,8 +313,6 @@ def summary(res: SimulationResult, band: float = BAND) -> dict[str, float]:
     for m in out_rows:
         for o in OUTPUT_NAMES:
             out[f"{m}_{o}"] = float(om.loc[m, o])
-    for o in OUTPUT_NAMES:
-        out[f"iae_{o}"] = out[f"IAE_{o}"]
     im = input_metrics(res)
     for m in in_rows:
         for i in INPUT_NAMES:

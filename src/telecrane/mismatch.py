@@ -11,23 +11,28 @@ which, written with the nominal model, is
 
 (nominal Meq, L_nom, Jua). ``H`` is the exact lumped term of eq. (44): zero when the nominal
 model is the truth and there is no disturbance; ``L_true - L_nom - Weq - f_fault`` when the
-inertia and the input map are exact (the payload mass does not enter Meq, spec 1.3). A law
-``Ua = Jua^-1 [L_nom + Lhat - Meq w]`` gives ``qa_ddot = -w + Meq^-1 (Lhat - H)``, so ``Lhat``
-should equal ``H``. This module evaluates (*) along a recorded run from the true plant's
-acceleration at every sample, so a result's ``Lhat`` can be compared with what it estimates.
-"""
+inertia and the input map are exact (the payload mass does not enter Meq, docs/model.md section
+3). A law ``Ua = Jua^-1 [L_nom + Lhat - Meq w]`` gives ``qa_ddot = -w + Meq^-1 (Lhat - H)``, so
+``Lhat`` should equal ``H``. This module evaluates (*) along a recorded run from the true
+plant's acceleration at every sample, so a result's ``Lhat`` can be compared with what it
+estimates."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
+from numpy.typing import ArrayLike
 
 from telecrane.crane.kernels import reduced_nb
 from telecrane.crane.model import CraneModel
 from telecrane.disturbances import ActuatorFaults, WindPulse
-from telecrane.plant import plant_f_nb
+from telecrane.simulation.plant import plant_f_nb
+
+if TYPE_CHECKING:
+    from telecrane.results import SimulationResult
+    from telecrane.scenario import Scenario
 
 __all__ = ["MISMATCH_NAMES", "MISMATCH_UNITS", "lumped_mismatch", "mismatch_along"]
 
@@ -54,7 +59,7 @@ def _mismatch_nb(p_true, p_nom, pw, pf, t, x, u, out) -> None:
             out[k, i] = Jua[i] * u[k, i] - acc - Lnom[i]
 
 
-def mismatch_along(scn: Any, t: Any, x: Any, u: Any) -> np.ndarray:
+def mismatch_along(scn: Scenario, t: ArrayLike, x: ArrayLike, u: ArrayLike) -> np.ndarray:
     """``H`` of (*) at given samples of a run of the scenario ``scn``.
 
     Parameters
@@ -92,7 +97,7 @@ def mismatch_along(scn: Any, t: Any, x: Any, u: Any) -> np.ndarray:
     return out
 
 
-def lumped_mismatch(result: Any) -> np.ndarray:
+def lumped_mismatch(result: SimulationResult) -> np.ndarray:
     """``H`` of (*) along a :class:`telecrane.results.SimulationResult` (n, 3) [N m, N m, N].
 
     Compare it with ``result.Lhat``: a working estimator has ``Lhat ~ H`` after its

@@ -24,6 +24,7 @@ import numpy as np
 
 __all__ = [
     "OUTPUT_LABELS",
+    "figure_closed_form",
     "figure_deviation_overlay",
     "figure_inputs",
     "figure_lhat",
@@ -261,8 +262,8 @@ def figure_inputs(
 ):
     """One control input of several runs (Figs. 7-9 style), with a zoom on the start-up.
 
-    The fractional laws have a start-up peak (spec section 4: ``w ~ v(0) t^-nu``); the right
-    panel zooms on ``zoom`` (s) so the peak and the chattering are visible.
+    The fractional laws have a start-up peak (docs/model.md#item-17: ``w ~ v(0) t^-nu``); the
+    right panel zooms on ``zoom`` (s) so the peak and the chattering are visible.
     """
     label, k = _axis(name)
     ncols = 2 if zoom else 1
@@ -398,6 +399,69 @@ def figure_deviation_overlay(
         ax.set_ylabel(f"$\\Delta$ {label.split('[')[0].strip()} [{unit}]")
         _finish_panel(ax, legend=j == 0)
     return _finish_grid(fig, flat, n, title)
+
+
+def figure_closed_form(rows: Sequence[Mapping[str, Any]], results: Mapping[str, Any]):
+    """Measured sliding variables and tracking errors against their closed-form prediction.
+
+    Parameters
+    ----------
+    rows
+        Rows of :func:`telecrane.reproduce.analyse_closed_form` (each with ``run``,
+        ``alpha``, ``output`` in ``("psi", "q")`` and the prediction ``_pred``: ``t``, ``e``,
+        ``ea``).
+    results
+        The runs by id.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Upper row: the sliding variable e of the luff and extension channels, measured (solid)
+        and closed form (dashed); lower row: the absolute tracking error, log scale.
+    """
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(10.0, 6.4), layout="constrained")
+    axes = fig.subplots(2, 2, squeeze=False)
+    colours = {1.0: "#1f77b4", 0.95: "#d62728", 0.9: "#2ca02c"}
+    dec = decimate
+    for row in rows:
+        res = results[row["run"]]
+        pred = row["_pred"]
+        j = 0 if row["output"] == "psi" else 1
+        ch = 1 if row["output"] == "psi" else 2
+        col = colours.get(row["alpha"], "k")
+        lab = f"alpha = {row['alpha']:g}"
+        axes[0, j].plot(*dec(res.t, res.e[:, ch]), color=col, lw=1.4, label=f"{lab}, measured")
+        axes[0, j].plot(
+            *dec(pred["t"], pred["e"]), color=col, lw=0.9, ls="--", label=f"{lab}, closed form"
+        )
+        k = 180.0 / math.pi if row["output"] == "psi" else 1.0
+        idx = _STATE_INDEX[row["output"]]
+        axes[1, j].semilogy(
+            *dec(res.t, np.abs(res.x[:, idx] - res.ref[idx]) * k + 1e-12),
+            color=col,
+            lw=1.4,
+            label=f"{lab}, measured",
+        )
+        axes[1, j].semilogy(
+            *dec(pred["t"], np.abs(pred["ea"]) * k + 1e-12),
+            color=col,
+            lw=0.9,
+            ls="--",
+            label=f"{lab}, predicted",
+        )
+    for j, (name, unit) in enumerate((("luff", "deg"), ("extension", "m"))):
+        axes[0, j].set_title(f"sliding variable e, {name} channel")
+        axes[0, j].set_ylabel(f"e [{'rad' if unit == 'deg' else 'm'}/s^alpha]")
+        axes[1, j].set_title(f"|tracking error|, {name}")
+        axes[1, j].set_ylabel(f"|e_a| [{unit}]")
+        axes[1, j].set_ylim(bottom=1e-6)
+        for i in range(2):
+            axes[i, j].set_xlabel("time t [s]")
+            axes[i, j].grid(alpha=0.3)
+            axes[i, j].legend(fontsize=7)
+    return fig
 
 
 def save_figure(

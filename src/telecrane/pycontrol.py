@@ -10,14 +10,14 @@ ten states); a controller with a continuous form is
     resp = control.input_output_response(sys, T, 0, X0)
 
 runs the loop with SciPy's adaptive integrators; it is checked against
-:func:`telecrane.simulate.simulate` in ``mode="continuous"`` (tests/test_pycontrol.py).
+:func:`telecrane.simulation.simulate` in ``mode="continuous"`` (tests/test_pycontrol.py).
 
 What python-control cannot do here (see ``docs/control.md``): the paper's sampled-data loop
 (a digital controller every Ts with a zero-order hold) with a fractional order alpha < 1. A
 fractional law keeps the whole history of its signals (the memory of the Caputo and
 Riemann-Liouville operators), which is not a finite set of ODE states for ``nlsys``; and a
 sampled loop needs a discrete-time block beside a continuous plant, which
-``input_output_response`` does not mix. Use :func:`telecrane.simulate.simulate` for those.
+``input_output_response`` does not mix. Use :func:`telecrane.simulation.simulate` for those.
 """
 
 from __future__ import annotations
@@ -56,10 +56,10 @@ def closed_loop(scn: Any, name: str = "closed_loop") -> tuple[Any, np.ndarray]:
     ------
     ConfigError
         For wind, faults or sensor noise in the scenario (the blocks model the undisturbed
-        plant; :func:`telecrane.simulate.simulate` runs disturbed loops), and for a controller
+        plant; :func:`telecrane.simulation.simulate` runs disturbed loops), and for a controller
         without a continuous form (alpha < 1).
     """
-    from telecrane.simulate import build_controller
+    from telecrane.simulation import build_controller
 
     control = _import_control()
     extras = [
@@ -71,7 +71,7 @@ def closed_loop(scn: Any, name: str = "closed_loop") -> tuple[Any, np.ndarray]:
         raise ConfigError(
             f"closed_loop: the python-control blocks model the undisturbed plant, but the "
             f"scenario sets {', '.join(extras)}; remove them (dataclasses.replace(scn, "
-            "wind=None, faults=None)) or run the disturbed loop with telecrane.simulate."
+            "wind=None, faults=None)) or run the disturbed loop with telecrane.simulation."
         )
     plant = CraneModel(params=scn.plant, options=scn.model_options)
     nominal = CraneModel(params=scn.nominal, options=scn.model_options)

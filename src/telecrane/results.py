@@ -1,6 +1,6 @@
 """Labelled simulation results and their storage in open formats.
 
-A :class:`SimulationResult` is what :func:`telecrane.simulate.simulate` returns: the sampled
+A :class:`SimulationResult` is what :func:`telecrane.simulation.simulate` returns: the sampled
 time series of one closed-loop run with the names and units of every column, the status of the
 run (``"ok"`` or ``"diverged"``), and the fully resolved scenario that produced it (a plain dict,
 :meth:`telecrane.scenario.Scenario.to_dict`), so that any number can be traced back to its

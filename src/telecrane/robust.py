@@ -32,11 +32,15 @@ import itertools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from telecrane.errors import ConfigError
+from telecrane.paper.setup import TABLE2
+
+if TYPE_CHECKING:
+    from telecrane.scenario import Scenario
 
 __all__ = [
     "Envelope",
@@ -162,7 +166,7 @@ def _corners(ranges: Mapping[str, tuple[float, float]]) -> list[dict[str, float]
     ]
 
 
-def _acc_mismatch(scn: Any, t: float, X: np.ndarray, U: np.ndarray) -> np.ndarray:
+def _acc_mismatch(scn: Scenario, t: float, X: np.ndarray, U: np.ndarray) -> np.ndarray:
     """Meq^-1 H (n, 3) at states X under inputs U at time t."""
     from telecrane.crane.model import CraneModel
     from telecrane.mismatch import mismatch_along
@@ -175,7 +179,7 @@ def _acc_mismatch(scn: Any, t: float, X: np.ndarray, U: np.ndarray) -> np.ndarra
     return out
 
 
-def _holding(scn: Any, X: np.ndarray) -> np.ndarray:
+def _holding(scn: Scenario, X: np.ndarray) -> np.ndarray:
     """Inputs that cancel the nominal lumped term at each state (n, 3)."""
     from telecrane.crane.model import CraneModel
 
@@ -188,7 +192,7 @@ def _holding(scn: Any, X: np.ndarray) -> np.ndarray:
 
 
 def mismatch_bound(
-    scn: Any,
+    scn: Scenario,
     ranges: Mapping[str, Any],
     envelope: Envelope | None = None,
     n_states: int = 256,
@@ -277,7 +281,7 @@ def mismatch_bound(
     )
 
 
-def _meq_max(scn: Any, X: np.ndarray) -> np.ndarray:
+def _meq_max(scn: Scenario, X: np.ndarray) -> np.ndarray:
     from telecrane.crane.model import CraneModel
 
     nominal = CraneModel(params=scn.nominal, options=scn.model_options)
@@ -289,10 +293,10 @@ def _meq_max(scn: Any, X: np.ndarray) -> np.ndarray:
 
 def switching_gains(
     bound: MismatchBound,
-    observer_bandwidth: Any = (60.0, 60.0, 150.0),
+    observer_bandwidth: float | tuple[float, ...] = (60.0, 60.0, 150.0),
     margin: float = 1.5,
-    boundary: Any = None,
-    lam: Any = (0.9, 0.35, 0.6),
+    boundary: float | tuple[float, ...] | None = None,
+    lam: tuple[float, ...] = TABLE2["nfoc"]["lam"],
 ) -> SwitchingGains:
     """Switching gains the sliding condition of (S) needs, with and without the estimator.
 

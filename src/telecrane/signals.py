@@ -7,16 +7,15 @@ controller is imported here.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
+from numpy.typing import ArrayLike
 
 from telecrane.errors import ConfigError
 
 __all__ = ["chattering_index", "highpass_power", "total_variation_rate"]
 
 
-def _check_signal(t: Any, u: Any) -> tuple[np.ndarray, np.ndarray]:
+def _check_signal(t: ArrayLike, u: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     t = np.asarray(t, dtype=float)
     u = np.asarray(u, dtype=float)
     if t.ndim != 1 or t.size < 2:
@@ -32,7 +31,7 @@ def _check_signal(t: Any, u: Any) -> tuple[np.ndarray, np.ndarray]:
     return t, u
 
 
-def total_variation_rate(t: Any, u: Any) -> np.ndarray:
+def total_variation_rate(t: ArrayLike, u: ArrayLike) -> np.ndarray:
     """Total variation of each input per second: ``sum_k |u_{k+1} - u_k| / (t_end - t_0)``.
 
     A smooth input of bounded slope gives at most that slope; a chattering input
@@ -51,7 +50,7 @@ def total_variation_rate(t: Any, u: Any) -> np.ndarray:
     return np.sum(np.abs(np.diff(u, axis=0)), axis=0) / (t[-1] - t[0])
 
 
-def highpass_power(t: Any, u: Any, cutoff: float = 10.0) -> np.ndarray:
+def highpass_power(t: ArrayLike, u: ArrayLike, cutoff: float = 10.0) -> np.ndarray:
     """Mean power of the part of each input above ``cutoff`` Hz (uniform grid required).
 
     Computed exactly on the sampled signal by the discrete Fourier transform: the bins with
@@ -73,7 +72,9 @@ def highpass_power(t: Any, u: Any, cutoff: float = 10.0) -> np.ndarray:
     return np.mean(u_hf**2, axis=0)
 
 
-def chattering_index(t: Any, u: Any, method: str = "tv", cutoff: float = 10.0) -> np.ndarray:
+def chattering_index(
+    t: ArrayLike, u: ArrayLike, method: str = "tv", cutoff: float = 10.0
+) -> np.ndarray:
     """Chattering of the control inputs, per input channel.
 
     Parameters

@@ -6,19 +6,35 @@ string ``"0.95"`` or a boolean ``true`` is refused, not coerced by ``float()``),
 boolean, a string a string, a list of numbers a list of numbers. :func:`check_like` is that
 check; :func:`compatible` its predicate; :func:`short` and :func:`type_name` the pieces of its
 message (a long value is cut, never echoed whole).
+
+The helpers every parser of user files shares live here too: :func:`check_keys` (unknown keys
+of a table), :func:`real` (a finite real number, never a string or boolean) and :func:`plain`
+(NumPy scalars, tuples and dataclasses to JSON-able Python values).
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+import math
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
 
 from telecrane.errors import ConfigError
 
-__all__ = ["check_fields", "check_like", "compatible", "is_number", "short", "type_name"]
+__all__ = [
+    "check_fields",
+    "check_keys",
+    "check_like",
+    "compatible",
+    "expected",
+    "is_number",
+    "plain",
+    "real",
+    "short",
+    "type_name",
+]
 
 
 def is_number(v: Any) -> bool:
@@ -128,3 +144,87 @@ def check_fields(defaults: Any, values: Mapping[str, Any], where: str) -> None:
     for key, val in values.items():
         if hasattr(defaults, key):
             check_like(getattr(defaults, key), val, f"{where}.{key}")
+
+
+def check_keys(
+    table: Mapping[str, Any], allowed: Iterable[str], where: str, *, each: bool = False
+) -> None:
+    """Raise :class:`ConfigError` if ``table`` holds a key not in ``allowed``.
+
+    Parameters
+    ----------
+    table
+        The user's table (a parsed TOML table or a dict).
+    allowed
+        The valid keys.
+    where
+        What starts the message (``"[sweep]"``, ``"scenario.plant"``, ...).
+    each
+        False (specification files): every unknown key in one message, ``"unknown key(s)
+        ['a', 'b']; valid keys are [...]"``. True (scenario dictionaries): the first unknown
+        key alone, ``"unknown key 'a'; valid keys: x, y"``, the valid keys in their own order.
+    """
+    valid = list(allowed)
+    unknown = [k for k in table if k not in valid]
+    if not unknown:
+        return
+    if each:
+        raise ConfigError(
+            f"{where}: unknown key {unknown[0]!r}; valid keys: {', '.join(valid)}. "
+            "Check the spelling (keys are case-sensitive)."
+        )
+    raise ConfigError(
+        f"{where}: unknown key(s) {unknown}; valid keys are {sorted(valid)}. Remove or rename them."
+    )
+
+
+def expected(where: str, what: str, got: Any, fix: str = "") -> ConfigError:
+    """The one-line error ``"<where>: expected <what>, got <value>. <fix>"`` (to raise)."""
+    return ConfigError(f"{where}: expected {what}, got {short(got)}. {fix}".rstrip())
+
+
+def real(value: Any, where: str) -> float:
+    """``value`` as a finite float; a string, boolean, NaN or infinity is a :class:`ConfigError`.
+
+    Parameters
+    ----------
+    value
+        The user's value (int, float or a NumPy number).
+    where
+        The dotted key named in the message.
+    """
+    if not is_number(value):
+        raise ConfigError(
+            f"{where}: expected a number, got {short(value)} ({type_name(value)}); write an "
+            'integer or float without quotes (0.5, not "0.5"; not true/false).'
+        )
+    x = float(value)
+    if not math.isfinite(x):
+        raise ConfigError(f"{where}: expected a finite number, got {short(value)}.")
+    return x
+
+
+def plain(v: Any) -> Any:
+    """``v`` with NumPy scalars/arrays, tuples and dataclasses turned into plain Python values.
+
+    Dataclass instances become dicts of their fields, tuples and arrays lists, NumPy scalars
+    Python scalars, dict keys strings; other values are returned unchanged. The result is
+    JSON/TOML-able when the leaves are numbers, strings, booleans or None.
+    """
+    if dataclasses.is_dataclass(v) and not isinstance(v, type):
+        return {f.name: plain(getattr(v, f.name)) for f in dataclasses.fields(v)}
+    if isinstance(v, dict):
+        return {str(k): plain(x) for k, x in v.items()}
+    if isinstance(v, tuple | list):
+        return [plain(x) for x in v]
+    if isinstance(v, np.ndarray):
+        return plain(v.tolist())
+    if isinstance(v, np.bool_):
+        return bool(v)
+    if isinstance(v, np.integer):
+        return int(v)
+    if isinstance(v, np.floating):
+        return float(v)
+    if isinstance(v, np.generic):
+        return v.item()
+    return v

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from telecrane.crane import CraneModel
-from telecrane.crane.scenario import initial_state, target
+from telecrane.crane.operating_point import initial_state, target
 
 TS = 1e-3
 

@@ -125,3 +125,35 @@ def test_limited_compiled_equals_numpy(model, ref, x0, h):
     _, U0, I0 = h.run_numpy(ctrl, model, ref, x0, X)
     U1, I1 = h.run_compiled(ctrl.compile(model, ref, x0, h.TS, N), X)
     assert h.rel_err(U1, U0) <= TOL and h.rel_err(I1, I0) <= TOL
+
+
+@pytest.mark.parametrize(
+    ("name", "kw"),
+    [
+        ("nfoc", {"alpha": 0.9}),
+        ("nfoc", {"alpha": 1.0, "beta": (2.2e7,) * 5}),
+        ("nfoc-robust", {"alpha": 0.95}),
+        ("foc", {"alpha": 0.9}),
+        ("smc", {"switching": "tanh"}),
+        ("pid", {}),
+        ("pid-stabilised", {}),
+    ],
+)
+def test_one_source_numpy_step_and_continuous_form_run_the_kernel(model, ref, x0, h, name, kw):
+    """One source per law: the NumPy step is the compiled kernel (bit-identical), and at
+    alpha = 1 the continuous form's u_fn at the sampled internal state is the sampled u."""
+    ctrl = make_controller(name, **kw)
+    X = h.smooth_trajectory(ref, 120)
+    _, U0, I0 = h.run_numpy(ctrl, model, ref, x0, X)
+    U1, I1 = h.run_compiled(ctrl.compile(model, ref, x0, h.TS, 120), X)
+    assert np.array_equal(U0, U1) and np.array_equal(I0, I1)
+    if kw.get("alpha", 1.0) != 1.0 or name == "nfoc-robust":
+        return
+    form = ctrl.continuous_form(model, ref, x0)
+    st = ctrl.init(model, ref, x0, h.TS, 120)
+    for k in range(120):
+        st, u, _ = ctrl.step(st, k, k * h.TS, X[k])
+        z = {"nfoc": lambda s: s.W.ravel(), "pid": lambda s: s.integral}.get(
+            name.split("-")[0], lambda s: np.zeros(0)
+        )(st.state)
+        assert np.array_equal(form.u_fn(k * h.TS, X[k], z), u), k

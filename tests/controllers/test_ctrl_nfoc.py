@@ -8,12 +8,15 @@ import numpy as np
 import pytest
 
 from telecrane.controllers import NFOC, NFOCConfig, make_controller
-from telecrane.crane.scenario import holding_inputs
+from telecrane.crane.kernels import reduced_nb
+from telecrane.crane.operating_point import holding_inputs
 from telecrane.fractional import (
     CaputoDerivative,
     FractionalIntegral,
     RiemannLiouvilleDerivative,
 )
+
+from ..support.convergence import eoc
 
 try:  # the contract's names (docs/architecture.md)
     from telecrane.fractional import L1, ProductTrapezoidal, evaluate
@@ -140,21 +143,25 @@ def test_fractional_law_against_whole_signal_operators(model, ref, x0, h, alpha)
 )
 def test_at_target_output_is_static_holding_input(model, ref, x0, h, name, kw):
     """At the target with zero rates (whole history there), e = 0, sgn(0) = 0, and the output
-    is exactly the nominal model's static holding input L_nom / Jua."""
+    is exactly the nominal model's static holding input L_nom / Jua (of the compiled nominal
+    model, reduced_nb, that the law runs on; model.reduced equals it to round-off)."""
     ctrl = make_controller(name, **kw)
     xt = np.concatenate([ref, np.zeros(5)])
     X = np.tile(xt, (5, 1))
     _, U, INFO = h.run_numpy(ctrl, model, ref, x0, X)
-    red = model.reduced(ref, np.zeros(5))
-    exact = red.L_nom / red.Jua
+    Meq, Lnom, Jua = np.zeros((3, 3)), np.zeros(3), np.zeros(3)
+    reduced_nb(model.packed, np.ascontiguousarray(ref), np.zeros(5), Meq, Lnom, Jua)
+    exact = Lnom / Jua
     assert np.all(INFO == 0.0), f"e or Lhat not exactly 0: {INFO}"
     assert np.all(U == exact[None, :]), f"u - L_nom/Jua = {U - exact}"
     hold = np.asarray(holding_inputs(model, xt))
-    np.testing.assert_allclose(U[0], hold, rtol=1e-10, err_msg="vs crane.scenario.holding_inputs")
+    np.testing.assert_allclose(U[0], hold, rtol=1e-10, err_msg="vs holding_inputs")
     cc = ctrl.compile(model, ref, x0, h.TS, 5)
     U2, _ = h.run_compiled(cc, X)
-    # the compiled path uses the crane kernels (reduced_nb), equal to model.reduced to round-off
-    np.testing.assert_allclose(U2, U, rtol=1e-14, atol=0, err_msg="compiled vs NumPy")
+    assert np.array_equal(U2, U), "compiled vs NumPy: one kernel, bit-identical"
+    # the crane kernels (reduced_nb) equal model.reduced to round-off
+    red = model.reduced(ref, np.zeros(5))
+    np.testing.assert_allclose(U, np.tile(red.L_nom / red.Jua, (5, 1)), rtol=1e-14, atol=0)
 
 
 def test_caputo_outer_starts_at_holding_input_rl_does_not(model, ref, x0):
@@ -213,14 +220,14 @@ def test_continuous_form_matches_sampled_law(model, ref, x0, h):
     W_prev = None
     for k in range(100):
         st, u, _ = ctrl.step(st, k, k * h.TS, X[k])
-        u_c = form.u_fn(k * h.TS, X[k], st.W.ravel())
+        u_c = form.u_fn(k * h.TS, X[k], st.state.W.ravel())
         np.testing.assert_allclose(u_c, u, rtol=1e-12, atol=0)
         if k > 0:
             trap = W_prev + 0.5 * h.TS * (
                 form.dz_fn(0, X[k - 1], W_prev) + form.dz_fn(0, X[k], W_prev)
             )
-            np.testing.assert_allclose(st.W.ravel(), trap, rtol=1e-10, atol=1e-300)
-        W_prev = st.W.ravel().copy()
+            np.testing.assert_allclose(st.state.W.ravel(), trap, rtol=1e-10, atol=1e-300)
+        W_prev = st.state.W.ravel().copy()
     with pytest.raises(ValueError, match="alpha = 1 only"):
         make_controller("nfoc", alpha=0.9).continuous_form(model, ref, x0)
 
@@ -234,10 +241,16 @@ def test_numpy_step_is_pure_and_checks_k(model, ref, x0, h):
     snap = st1.copy()
     ctrl.step(st1, 1, h.TS, x0 + 0.02)
 
-    def arrays(st):
-        return (st.W, *st.da, *st.outer.s, st.outer.yprev, *st.integ)
+    def arrays(obj):
+        """Every array of a (nested) state."""
+        if isinstance(obj, np.ndarray):
+            return [obj]
+        if isinstance(obj, tuple):
+            return [a for v in obj for a in arrays(v)]
+        return []
 
-    for a, b in zip(arrays(st1), arrays(snap)):
+    assert len(arrays(st1.state)) > 10
+    for a, b in zip(arrays(st1.state), arrays(snap.state), strict=True):
         assert np.array_equal(a, b), "step modified its input state"
     with pytest.raises(ConfigError, match="expected sample index k = 1"):
         ctrl.step(st1, 5, 5 * h.TS, x0)
@@ -262,7 +275,7 @@ def test_outer_operator_above_order_one_converges():
             tk = k * step
             st, w = op.step(st, np.full(3, tk**2))
         errs.append(abs(w[0] - 2 / gamma(3 - nu)))
-    order = np.polyfit(np.log(hs), np.log(errs), 1)[0]
+    order = eoc(hs, errs)
     print(f"outer D^{nu:.1f}: errors {errs}, fitted order {order:.3f}")
     assert 0.8 < order < 1.3, f"fitted order {order:.3f}, errors {errs}"
     assert errs[-1] < 1e-2

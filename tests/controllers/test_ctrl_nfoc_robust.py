@@ -160,7 +160,7 @@ def test_bad_configs_are_refused(kw, match):
 
 def _sim(controller="nfoc-robust", alpha=1.0, unc=None, **kw):
     from telecrane.scenario import paper_scenario
-    from telecrane.simulate import simulate
+    from telecrane.simulation import simulate
 
     return simulate(
         paper_scenario(controller, alpha=alpha, disturbance="wind+faults", uncertainty=unc, **kw)
@@ -181,7 +181,7 @@ def test_section_43_cases_end_at_the_target():
     stretches the rope, whatever the estimator does (docs/controllers.md).
     """
     from telecrane.scenario import paper_scenario
-    from telecrane.simulate import simulate
+    from telecrane.simulation import simulate
 
     limit = np.array([np.radians(0.1), 0.01, 0.01, np.radians(0.1)])  # psi, q, s, theta
     for unc in (CASE1, CASE2):
@@ -242,7 +242,7 @@ def test_fractional_tail_is_the_laws_not_the_uncertaintys(alpha):
     stiffness or payload wrong they stay within 10 % of the nominal plant's from the same
     start (the true plant starts in its own equilibrium, docs/controllers.md)."""
     from telecrane.scenario import paper_scenario
-    from telecrane.simulate import simulate
+    from telecrane.simulation import simulate
 
     for unc in ({"kl": 0.05}, {"kl": -0.05}, CASE1):
         scn = paper_scenario("nfoc-robust", alpha=alpha, disturbance="wind+faults", uncertainty=unc)

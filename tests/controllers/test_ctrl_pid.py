@@ -90,12 +90,12 @@ def test_pid_continuous_form_matches_sampled_law(model, ref, x0, h, name):
     X = h.smooth_trajectory(ref, 50)
     st = ctrl.init(model, ref, x0, h.TS, 50)
     for k in range(50):
-        prev = st.integral.copy()
+        prev = st.state.integral.copy()
         st, u, _ = ctrl.step(st, k, k * h.TS, X[k])
-        np.testing.assert_allclose(form.u_fn(0.0, X[k], st.integral), u, rtol=1e-13)
+        np.testing.assert_allclose(form.u_fn(0.0, X[k], st.state.integral), u, rtol=1e-13)
         if k > 0:  # trapezoid of dz_fn
             trap = prev + 0.5 * h.TS * (form.dz_fn(0, X[k - 1], prev) + form.dz_fn(0, X[k], prev))
-            np.testing.assert_allclose(st.integral, trap, rtol=1e-13, atol=1e-18)
+            np.testing.assert_allclose(st.state.integral, trap, rtol=1e-13, atol=1e-18)
 
 
 @pytest.mark.parametrize(

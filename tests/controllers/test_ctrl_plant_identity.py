@@ -75,7 +75,7 @@ def test_pid_law(model, ref, x0, h):
 
     def want(st, x, info):
         f = x[:5] - ref
-        return -(Kp * f[:3] + Kd * x[5:8] + Ki @ st.integral)
+        return -(Kp * f[:3] + Kd * x[5:8] + Ki @ st.state.integral)
 
     worst = _check(model, ref, x0, h, ctrl, want)
     assert worst < 1e-9, f"largest relative deviation {worst:.2e}"
@@ -86,7 +86,7 @@ def test_stabilised_pid_law(model, ref, x0, h):
     K = ctrl.gains(model, ref)
 
     def want(st, x, info):
-        xi = np.concatenate([x[:5] - ref, x[5:], st.integral])
+        xi = np.concatenate([x[:5] - ref, x[5:], st.state.integral])
         return -K @ xi
 
     worst = _check(model, ref, x0, h, ctrl, want)

@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
+import inspect
 import json
 import math
+from typing import ClassVar, NamedTuple
 
+import numba
 import numpy as np
 import pytest
 
@@ -14,15 +18,22 @@ from telecrane.controllers import (
     NFOC,
     PID,
     SMC,
+    ActuatorLimits,
+    CompiledController,
+    Controller,
     NFOCConfig,
     NFOCRobust,
     SMCConfig,
     StabilisedPID,
     config_from_dict,
     controller_from_config,
+    controller_names,
     make_config,
     make_controller,
+    register_controller,
+    unregister_controller,
 )
+from telecrane.crane.kernels import reduced_nb
 from telecrane.errors import ConfigError
 
 
@@ -137,7 +148,7 @@ def test_controllers_and_states_pickle(model, ref, x0):
         assert type(c2) is type(c) and c2.config == c.config
     st = make_controller("nfoc").init(model, ref, x0, 1e-3, 20)
     st2 = pickle.loads(pickle.dumps(st))
-    assert st2.k == st.k and np.array_equal(st2.W, st.W)
+    assert st2.state.k == st.state.k and np.array_equal(st2.state.W, st.state.W)
 
 
 @pytest.mark.parametrize("n_steps", [1, 2])
@@ -186,3 +197,106 @@ def test_a_long_value_is_cut_in_the_message():
     with pytest.raises(ConfigError) as exc:
         make_controller("nfoc", lam=list(range(100_000)))
     assert len(str(exc.value)) < 400
+
+
+# ---------------------------------------------------------------------------------------------
+# a user-defined controller, added with register_controller (docs/controllers.md)
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclasses.dataclass(frozen=True)
+class ToyConfig:
+    """A proportional correction around the nominal holding input (a toy, not a good law)."""
+
+    name: ClassVar[str] = "toy"
+    kp: float = 0.0
+
+
+class ToyParams(NamedTuple):
+    p: np.ndarray
+    qd: np.ndarray
+    kp: float
+
+
+class ToyState(NamedTuple):
+    k: np.ndarray
+    Meq: np.ndarray
+    Lnom: np.ndarray
+    Jua: np.ndarray
+
+
+@numba.njit(cache=True)
+def toy_step_nb(params, state, k, t, x, u_out, info_out):
+    reduced_nb(params.p, x[:5], x[5:], state.Meq, state.Lnom, state.Jua)
+    for i in range(3):
+        e = x[i] - params.qd[i]
+        u_out[i] = state.Lnom[i] / state.Jua[i] - params.kp * e
+        info_out[i] = e
+        info_out[3 + i] = 0.0
+    state.k[0] = k + 1
+
+
+class Toy(Controller):
+    config_class = ToyConfig
+    name = "toy"
+
+    def compile(self, model, ref, x0, Ts, n_steps):
+        params = ToyParams(model.packed, np.array(ref, dtype=float), float(self.config.kp))
+        state = ToyState(np.zeros(1, np.int64), np.zeros((3, 3)), np.zeros(3), np.zeros(3))
+        return CompiledController(toy_step_nb, params, state)
+
+
+@pytest.fixture
+def toy():
+    register_controller("toy", Toy, ToyConfig)
+    yield
+    unregister_controller("toy")
+
+
+def test_a_registered_controller_simulates_through_paper_scenario(toy, model):
+    """Registered without editing the registry: paper_scenario, both engines and the config
+    route know it. The toy holds the nominal crane at rest (kp = 0) and, with kp > 0, both
+    engines run the one kernel (same inputs to round-off of the plant integration)."""
+    from telecrane.scenario import paper_scenario
+    from telecrane.simulation import simulate
+
+    assert "toy" in controller_names() and "toy" not in CONTROLLERS
+    assert type(controller_from_config(config_from_dict({"name": "toy", "kp": 2.0}))) is Toy
+    res = simulate(paper_scenario("toy", t_end=0.5))
+    assert res.ok and np.max(np.abs(res.x - res.x[0])) < 1e-12
+    hold = model.holding_inputs(res.x[0])
+    np.testing.assert_allclose(res.u, np.tile(hold, (res.u.shape[0], 1)), rtol=1e-12)
+    scn = paper_scenario("toy", t_end=0.5, kp=5e4)
+    a, b = simulate(scn, engine="compiled"), simulate(scn, engine="numpy")
+    assert np.max(np.abs(a.x - a.x[0])) > 1e-4  # the correction moves the crane
+    np.testing.assert_allclose(b.u, a.u, rtol=1e-9, atol=1e-6)
+
+
+def test_registration_checks_the_contract(toy):
+    class NoCompile(Controller):
+        config_class = ToyConfig
+        name = "toy2"
+
+    @dataclasses.dataclass(frozen=True)
+    class Toy2Config:
+        name: ClassVar[str] = "toy2"
+
+    with pytest.raises(ConfigError, match="taken"):
+        register_controller("toy", Toy, ToyConfig)
+    with pytest.raises(ConfigError, match=r"does not implement \['compile'\]"):
+        register_controller("toy2", NoCompile, Toy2Config)
+    with pytest.raises(ConfigError, match="derive from"):
+        register_controller("toy2", object, Toy2Config)
+    with pytest.raises(ConfigError, match="attribute 'name' is 'toy3'"):
+        register_controller("toy3", Toy, Toy2Config)
+    with pytest.raises(ConfigError, match="added with register_controller"):
+        unregister_controller("nfoc")
+    with pytest.raises(TypeError, match="abstract"):
+        NoCompile()
+
+
+def test_every_builtin_controller_derives_from_the_abstract_base():
+    assert inspect.isabstract(Controller)
+    for name in CONTROLLERS:
+        assert isinstance(make_controller(name), Controller), name
+    assert isinstance(ActuatorLimits(u_max=1e7).wrap(make_controller("smc")), Controller)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from telecrane.crane import CraneModel
-from telecrane.crane import scenario as sc
+from telecrane.crane import operating_point as sc
 
 control = pytest.importorskip("control")
 

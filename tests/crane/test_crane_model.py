@@ -11,7 +11,7 @@ import pytest
 
 from telecrane.crane import CraneModel, CraneParams, ModelOptions
 from telecrane.crane import kernels as K
-from telecrane.crane import scenario as sc
+from telecrane.crane import operating_point as sc
 from telecrane.disturbances import WindPulse
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from telecrane.crane import CraneModel, CraneParams, ModelOptions
-from telecrane.crane import scenario as sc
+from telecrane.crane import operating_point as sc
 from telecrane.crane.params import cylinder_arm, cylinder_length
 from telecrane.errors import ConfigError, ModelError
 
@@ -189,3 +189,39 @@ def test_explicit_references_keep_a_perturbed_plant_on_the_nominal_rest():
     assert sdd > 1.0, sdd
     with pytest.raises(ConfigError, match="references"):
         CraneModel(references=nominal.references._replace(s0=-1.0))
+
+
+def test_old_crane_scenario_module_is_a_deprecated_alias():
+    """``telecrane.crane.scenario`` (the former name of operating_point) warns and re-exports
+    the very same objects; the statics are the model's."""
+    import importlib
+    import sys
+
+    from telecrane.crane import model as crane_model
+
+    sys.modules.pop("telecrane.crane.scenario", None)
+    with pytest.warns(DeprecationWarning, match="telecrane.crane.operating_point"):
+        old = importlib.import_module("telecrane.crane.scenario")
+    for name in old.__all__:
+        assert getattr(old, name) is getattr(sc, name), name
+    assert sc.spring_references is crane_model.spring_references
+    assert sc.static_deformations is crane_model.static_deformations
+
+
+def test_initial_state_is_the_initial_spring_references():
+    p = CraneParams()
+    x0 = sc.initial_state(p)
+    r = sc.spring_references(p, "initial")
+    assert np.array_equal(x0[:4], [r.phi0, r.psi0, r.q0, r.s0]) and not np.any(x0[4:])
+    q_bar, s_bar = sc.static_deformations(p)
+    assert x0[2] == p.q0 - q_bar and x0[3] == p.s0 + s_bar
+
+
+def test_holding_inputs_is_a_model_method_with_a_public_state_check():
+    model = CraneModel()
+    x0 = sc.initial_state(model.params)
+    assert np.array_equal(model.holding_inputs(x0), sc.holding_inputs(model, x0))
+    with pytest.raises(ModelError, match=r"rope length s"):
+        model.check_x(np.r_[x0[:3], -1.0, x0[4:]])
+    with pytest.raises(ModelError):
+        model.holding_inputs(np.zeros(9))

@@ -15,6 +15,8 @@ import numpy as np
 
 from telecrane.crane import kernels as K
 
+from ..support.convergence import local_eoc
+
 REF_DIR = Path(__file__).resolve().parents[1] / "reference"
 
 
@@ -41,7 +43,7 @@ def test_rk4_kernels_converge_to_reference_at_order_4():
     for h in hs:
         x = _rk4_with_inputs(p, x0, u, h, t_ref)
         errors.append(np.max(np.abs(x - x_ref) / scale))
-    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    orders = local_eoc(hs, errors)
     assert np.all(orders > 3.6), f"observed RK4 orders {orders}, errors {errors}"
     assert errors[-1] < 1e-7, f"largest scaled difference at h = 1 ms: {errors[-1]:.3e}"
 

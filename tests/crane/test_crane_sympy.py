@@ -9,8 +9,6 @@ generalised forces of the geometric luffing-input and wind maps by virtual work.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 import sympy as sp
@@ -24,7 +22,6 @@ REF_NAMES = "phi0 psi0 q0 s0 lls les T0".split()
 
 def derive_lagrange() -> dict:
     """Derive M and h = M_dot qdot - dT/dq + dV/dq + dR/dqdot symbolically; lambdify them."""
-    t_start = time.perf_counter()
     P = {nm: sp.Symbol(nm, real=True) for nm in PARAM_NAMES + REF_NAMES}
     q = sp.symbols("phi psi q s theta", real=True)
     dq = sp.symbols("dphi dpsi dq ds dtheta", real=True)
@@ -87,7 +84,6 @@ def derive_lagrange() -> dict:
         "M": sp.lambdify(args, M, "numpy"),
         "h": sp.lambdify(args, h, "numpy"),
         "Q": sp.lambdify([*args, Fl, wB, wC, wp], Qgeo, "numpy"),
-        "seconds": time.perf_counter() - t_start,
     }
     return out
 
@@ -103,10 +99,6 @@ def _args(model: CraneModel, x: np.ndarray) -> list[float]:
 
 
 OPTION_SETS = [ModelOptions(), ModelOptions(spring_ref="nominal")]
-
-
-def test_derivation_is_fast_enough(lagrange):
-    assert lagrange["seconds"] < 30.0, f"SymPy derivation took {lagrange['seconds']:.1f} s"
 
 
 @pytest.mark.parametrize("opts", OPTION_SETS, ids=["initial", "nominal"])

@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import html
 import math
+import os
 import re
+import statistics
 
 import numpy as np
 import pytest
@@ -18,8 +20,8 @@ import pytest
 from telecrane.explore.browser import (
     CHROMIUM,
     ExplorerProcess,
-    drag_slider,
     launch_chromium,
+    measure_releases,
     model_data,
     model_text,
     run_count,
@@ -56,12 +58,32 @@ def browser():
         yield b
 
 
+def _shown_ranges(page) -> dict[str, list[float]]:
+    """The value range each plot shows; checked against the server's ``ranges`` table."""
+    table = model_data(page, "ranges", ["plot", "start", "end"])
+    shown = page.evaluate(
+        "(names) => names.map(n => { const r = Bokeh.documents[0].get_model_by_name("
+        "'plot_' + n).y_range; return [r.start, r.end]; })",
+        table["plot"],
+    )
+    assert shown == [list(p) for p in zip(table["start"], table["end"], strict=True)], shown
+    return dict(zip(table["plot"], shown, strict=True))
+
+
 def _open(browser, server, query: str = "", timeout: float = RUN_TIMEOUT):
+    """A new page with its first redraw drawn: on a warm server the first run often ends
+    before the page has fetched the document, so the ranges and the crane come with the
+    document's initial state rather than as changes; both paths must draw them."""
     page = browser.new_page(viewport={"width": 1600, "height": 1500}, accept_downloads=True)
     errors: list[str] = []
     page.on("pageerror", lambda e: errors.append(str(e)))
     page.goto(server.url + (f"?{query}" if query else ""))
     wait_for_runs(page, 1, timeout)
+    _shown_ranges(page)
+    for side in "ab":
+        frames = model_data(page, f"frames_{side}", ["x"])["x"]
+        crane = model_data(page, f"crane_{side}", ["xs"])["xs"]
+        assert bool(frames) == bool(crane), (side, len(frames), len(crane))
     return page, errors
 
 
@@ -105,6 +127,8 @@ def test_page_loads_with_both_runs_plots_and_metrics(default_page):
     assert ("Mp", "theta", "deg") in rows and ("ts", "psi", "s") in rows
     assert ("peak", "Fl", "N") in rows
     assert all(math.isfinite(v) for v in table["b"][:4])
+    psi_range = _shown_ranges(page)["psi"]
+    assert psi_range[0] < 30.0 and 60.0 < psi_range[1] < 65.0, psi_range
     assert page.title() == "telecrane explore"
     assert page.locator(".tc-a_download").count() == 1
     # the crane drawings follow the time slider; "play" moves it
@@ -118,27 +142,34 @@ def test_page_loads_with_both_runs_plots_and_metrics(default_page):
     assert not errors, errors
 
 
+#: Slider releases timed by the latency test (payload mass, alternately +-40 px: +35 % and 0).
+RELEASES = 5
+
+
 def test_slider_changes_the_plots_and_the_url_latency(default_page, capsys):
     page, errors = default_page
     before = model_data(page, "series", ["psi_a", "s_a"])
-    n = run_count(page)
-    released = drag_slider(page, "unc_mp", 60.0)
-    drawn = wait_for_runs(page, n + 1, RUN_TIMEOUT)
-    latency = (drawn - released) / 1000.0
+    load_before = os.getloadavg()
+    releases = measure_releases(page, "unc_mp", 40.0, repeat=RELEASES, timeout=RUN_TIMEOUT)
+    load_after = os.getloadavg()
     after = model_data(page, "series", ["psi_a", "s_a"])
-    mp = page.evaluate("() => Bokeh.documents[0].get_model_by_name('unc_mp').value")
-    assert mp > 0, mp
-    assert page.url.endswith(f"?unc.mp={float(mp)!r}"), page.url
+    mp = releases[-1]["value"]
+    assert mp > 0 and [r["value"] for r in releases[:2]] == [mp, 0.0], releases
+    assert page.url.endswith(f"?unc.mp={mp!r}"), page.url
     # a heavier payload stretches the rope and slows the luff: the plotted values change
     assert not np.array_equal(before["s_a"], after["s_a"])
     assert not np.array_equal(before["psi_a"], after["psi_a"])
-    timing = _status(page)
+    lat = [r["latency"] for r in releases]
+    runs_a = ", ".join(f"{r['seconds_a']:.2f}" for r in releases)
+    assert all(x > 0 for x in lat)
     with capsys.disabled():
         print(
-            f"\nexplore latency (released slider -> redrawn plots, 45 s run, A nfoc + B smc):"
-            f" {latency:.3f} s; {timing}"
+            f"\nexplore latency (released slider -> redrawn plots, 45 s run, A nfoc + B smc, "
+            f"payload +{mp:g} % / 0 %): median {statistics.median(lat):.3f} s of {len(lat)} "
+            f"releases ({', '.join(f'{x:.2f}' for x in lat)} s); server runs A "
+            f"{runs_a} s; load average "
+            f"{load_before[0]:.2f} before, {load_after[0]:.2f} after"
         )
-    assert latency > 0
     assert not errors, errors
 
 
@@ -188,7 +219,7 @@ def test_shared_url_and_downloaded_toml_rerun_to_the_same_numbers(
     from telecrane.cli import main
     from telecrane.config import load_scenario
     from telecrane.explore.compute import decimate_minmax
-    from telecrane.simulate import simulate
+    from telecrane.simulation import simulate
 
     query = "b.K=300.0,210.0,220.0&unc.mp=50.0&noise.angle=0.5&seed=7&t_end=20.0"
     page, errors = _open(browser, server, query)

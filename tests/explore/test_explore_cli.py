@@ -66,9 +66,34 @@ def test_the_page_builds_in_a_bare_document_as_in_jupyter(monkeypatch):
         time.sleep(0.01)
     assert len(submitted) == 1 and submitted[0]["a.controller"] == "nfoc"  # the first run
     assert doc.title == "telecrane explore"
-    for name in ("series", "metrics", "toml", "frames_a", "status", "run_counter", "url_state"):
+    names = ("series", "targets", "ranges", "metrics", "toml", "frames_a", "status",
+             "run_counter", "url_state")  # fmt: skip
+    for name in names:
         assert doc.get_model_by_name(name) is not None, name
     assert {f"{n}_b" for n in ("t", *PLOTTED)} <= set(doc.get_model_by_name("series").data)
     for name in PLOTTED:
         assert doc.get_model_by_name(f"plot_{name}") is not None
-    assert doc.get_model_by_name("url_state").text == ""  # the default setting
+    assert doc.get_model_by_name("url_state").data["query"] == [""]  # the default setting
+    assert doc.get_model_by_name("run_counter").data["runs"] == [0]
+
+
+def test_typed_values_debounce_and_a_released_slider_runs_at_once(monkeypatch):
+    """Changes within the debounce coalesce into one timer; a released slider cancels it and
+    submits the latest setting (every change so far) at once."""
+    pytest.importorskip("bokeh", reason="the explorer's extra (bokeh) is not installed")
+    import importlib
+
+    from bokeh.document import Document
+
+    page = importlib.import_module("telecrane.explore.app")
+    submitted: list[dict] = []
+    monkeypatch.setattr(page.compute.LatestRunner, "submit", lambda self, s: submitted.append(s))
+    ex = page._Explorer(Document())
+    assert len(submitted) == 1  # the first run starts with the page
+    ex._on_widget("wind.qw", "value", None, 300.0)
+    ex._on_widget("wind.qw", "value", None, 400.0)
+    assert len(submitted) == 1 and len(ex.doc.session_callbacks) == 1  # one pending timer
+    assert ex.url_state.data["query"] == ["wind.qw=400.0"]
+    ex._on_widget("unc.mp", "value_throttled", None, 50.0)
+    assert len(submitted) == 2 and not ex.doc.session_callbacks  # the timer was cancelled
+    assert submitted[-1]["wind.qw"] == 400.0 and submitted[-1]["unc.mp"] == 50.0

@@ -219,7 +219,7 @@ def test_latest_runner_delivers_an_exception_as_a_result():
 
 def test_a_short_run_gives_series_metrics_poses_and_a_toml_that_reloads(tmp_path):
     from telecrane.config import load_scenario
-    from telecrane.simulate import simulate
+    from telecrane.simulation import simulate
 
     s = default_setting()
     update_value(s, "t_end", 5.0)
@@ -259,7 +259,36 @@ def test_a_short_run_gives_series_metrics_poses_and_a_toml_that_reloads(tmp_path
         np.array_equal(cols["psi_b"], b.series["psi"])
         and cols["t_a"].size == 2 * compute.MAX_BUCKETS
     )
-    assert np.isnan(cols["t_a"]).all() and (cols["psi_target_b"] == b.targets["psi"]).all()
+    assert np.isnan(cols["t_a"]).all() and not any("target" in k for k in cols)
+    # the targets: two points per line, from the first to the last plotted time
+    tg = compute.target_columns({"a": compute.SideView("a", "invalid", "no"), "b": b})
+    assert list(tg["t_b"]) == [b.series["t"][0], b.series["t"][-1]] == [0.0, 5.0]
+    assert (tg["psi_target_b"] == b.targets["psi"]).all() and tg["psi_target_b"].size == 2
+    assert np.isnan(tg["t_a"]).all() and np.isnan(tg["psi_target_a"]).all()
+    # the value ranges: every drawn value (target included) inside, padded by 5 % of the span
+    ranges = compute.plot_ranges(cols, tg)
+    assert set(ranges) == set(compute.PLOTTED)
+    lo, hi = ranges["psi"]
+    psi = b.series["psi"]
+    span = max(psi.max(), b.targets["psi"]) - psi.min()
+    assert lo == pytest.approx(psi.min() - 0.05 * span) and hi == pytest.approx(
+        psi.min() + 1.05 * span
+    )
+
+
+def test_plot_ranges_of_flat_and_empty_plots():
+    nan2 = np.full(2, np.nan)
+    series = {f"{n}_a": np.array([3.0, 3.0, np.nan]) for n in compute.PLOTTED}
+    series["t_a"] = np.array([0.0, 1.0, np.nan])
+    series["Mh_a"] = np.full(3, np.nan)  # a side without samples
+    series["Fl_a"] = np.array([-2000.0, -2000.0, -2000.0])
+    targets = {f"{n}_target_a": nan2 for n, *_ in compute.OUTPUTS}
+    targets["psi_target_a"] = np.array([5.0, 5.0])
+    ranges = compute.plot_ranges(series, targets)
+    assert ranges["phi"] == (2.0, 4.0)  # flat: +-1
+    assert ranges["Fl"] == (-2100.0, -1900.0)  # flat: +-5 % when larger than 1
+    assert ranges["Mh"] == (0.0, 1.0)  # nothing finite
+    assert ranges["psi"] == pytest.approx((2.9, 5.1))  # the target widens the range
 
 
 def test_a_diverged_run_keeps_its_samples_and_the_simulators_message():

@@ -23,16 +23,17 @@ def require_fmpy():
 _BUILT: dict[str, Path] = {}
 
 
-def build(scn, what: str, folder: Path) -> Path:
+def build(scn, what: str, folder: Path, fmi_version: int = 2) -> Path:
     """The FMU ``what`` of ``scn``, built into ``folder`` once per session (skips without a C
-    compiler or fmpy); the same scenario and kind in another module reuses the file."""
+    compiler or fmpy); the same scenario, kind and FMI version in another module reuses it."""
     require_cc()
     require_fmpy()
     from telecrane.export.fmu import build_fmu
 
-    key = json.dumps([what, scn.to_dict()], sort_keys=True, default=repr)
+    key = json.dumps([what, fmi_version, scn.to_dict()], sort_keys=True, default=repr)
     if key not in _BUILT or not _BUILT[key].exists():
-        _BUILT[key] = build_fmu(scn, what, folder / f"{what}.fmu")
+        name = f"{what}.fmu" if fmi_version == 2 else f"{what}_fmi{fmi_version}.fmu"
+        _BUILT[key] = build_fmu(scn, what, folder / name, fmi_version=fmi_version)
     return _BUILT[key]
 
 

@@ -17,7 +17,7 @@ from telecrane.errors import ConfigError
 from telecrane.export.build import STRICT_FLAGS
 from telecrane.export.c_controller import ERROR_CODES, generate
 from telecrane.scenario import paper_scenario
-from telecrane.simulate import simulate
+from telecrane.simulation import simulate
 
 from .c_helpers import build_controller, require_cc, short_scenario
 

@@ -1,9 +1,10 @@
 """Closed loop: the C law (ctypes) drives telecrane's plant; and the float32 build's deviation.
 
 The C step replaces the compiled Python step inside the same sampled-data loop (ZOH, RK4 of
-the disturbed true plant, ``telecrane.plant.rk4_step_nb``); the trajectory must equal the one
-of ``simulate`` to 1e-6 (relative to max(|x|, 1) per state). The single-precision build
-(``-DTC_FLOAT``) is measured against the double results and the numbers are printed.
+the disturbed true plant, ``telecrane.simulation.plant.rk4_step_nb``); the trajectory must
+equal the one of ``simulate`` to 1e-6 (relative to max(|x|, 1) per state). The
+single-precision build (``-DTC_FLOAT``) is measured against the double results and the numbers
+are printed.
 """
 
 from __future__ import annotations
@@ -11,15 +12,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from telecrane.plant import rk4_step_nb, work_array
-from telecrane.simulate import _setup, simulate
+from telecrane.simulation import prepare, simulate
+from telecrane.simulation.plant import rk4_step_nb, work_array
 
 from .c_helpers import build_controller, replay, require_cc, short_scenario, u_errors
 
 
 def closed_loop(cc, scn) -> tuple[np.ndarray, np.ndarray]:
     """Run the C law around telecrane's disturbed plant; return (x (n, 10), u (n, 3))."""
-    st = _setup(scn)
+    st = prepare(scn)
     p, pw, pf = st.plant.packed, st.wind.packed, st.faults.packed
     n, Ts, m = st.n, float(scn.Ts), int(scn.substeps)
     h = Ts / m

@@ -10,7 +10,12 @@ counted (the counts are printed; so far they are all 0).
 
 from __future__ import annotations
 
+import json
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,7 +23,7 @@ import pytest
 from telecrane.controllers import ActuatorLimits
 from telecrane.disturbances import ActuatorFaults
 from telecrane.scenario import paper_scenario
-from telecrane.simulate import simulate
+from telecrane.simulation import simulate
 
 from .c_helpers import build_controller, compare_u, replay, require_cc, short_scenario
 
@@ -72,12 +77,65 @@ def test_c_step_matches_python_short(tmp_path, controller, alpha):
 def test_c_step_matches_python_paper_run(tmp_path, controller):
     scn = paper_scenario(controller, alpha=0.9, disturbance="wind+faults")
     assert scn.t_end == 45.0
-    # nfoc-robust's observer feeds its prediction error back with gain 2 omega and carries it
-    # over 45,000 samples: last-bit differences of gcc's and LLVM's arithmetic (and libm's exp
-    # in the Gaussian nodes) accumulate to 4.4e-12 (1.2e-12 with the bias node alone), while
-    # e is bit-identical; its 2.5 s runs agree to 5e-13 (docs/export.md)
-    rtol = 1e-11 if controller == "nfoc-robust" else 1e-12
+    # The start weights e_k of the fractional operators: telecrane tabulates them with numpy's
+    # power, which on a CPU with AVX-512 (numpy's SVML kernels) differs from libm's pow, the C
+    # rule's, in the last bit at ~5 % of k. nfoc-robust's observer carries such a difference
+    # over 45,000 samples to 4.4e-12; with numpy's AVX-512 kernels off, C and Python are
+    # bit-identical (test_c_step_is_bit_identical_with_libm_pow, docs/export.md)
+    rtol = 1e-11 if controller == "nfoc-robust" and _avx512_dispatch() else 1e-12
     _check_replay(scn, tmp_path, f"{controller} alpha=0.9 (45 s paper run)", rtol=rtol)
+
+
+def _avx512_dispatch() -> list[str]:
+    """numpy's AVX-512 dispatch targets this CPU runs (SVML power, exp, ...); [] if none."""
+    from numpy._core import _multiarray_umath as um
+
+    return [
+        f
+        for f in um.__cpu_dispatch__
+        if (f == "X86_V4" or f.startswith("AVX512")) and um.__cpu_features__.get(f)
+    ]
+
+
+_REPLAY_SCRIPT = """
+import json, sys, warnings
+from pathlib import Path
+import numpy as np
+warnings.simplefilter("error")
+from telecrane.scenario import paper_scenario
+from telecrane.simulation import simulate
+from tests.export.c_helpers import build_controller, replay, u_errors
+scn = paper_scenario("nfoc-robust", alpha=0.9, disturbance="wind+faults")
+res = simulate(scn)
+U, info = replay(build_controller(scn, Path(sys.argv[1])), res)
+print(json.dumps({
+    "max_rel": float(np.max(u_errors(U, res.u))),
+    "samples_differing": int(np.sum(np.any(U != res.u, axis=1))),
+    "lhat_differing": int(np.sum(np.any(info[:, 3:] != res.Lhat, axis=1))),
+}))
+"""
+
+
+@pytest.mark.slow
+def test_c_step_is_bit_identical_with_libm_pow(tmp_path):
+    """nfoc-robust, 45 s: with numpy's AVX-512 kernels off, telecrane's start weights come from
+    libm's pow like the C rule's, and the C step returns telecrane's u bit for bit."""
+    require_cc()
+    features = _avx512_dispatch()
+    if not features:
+        pytest.skip("numpy dispatches no AVX-512 kernels here: the paper-run test is this test")
+    root = Path(__file__).resolve().parents[2]
+    env = {**os.environ, "NPY_DISABLE_CPU_FEATURES": " ".join(features)}
+    env["PYTHONPATH"] = os.pathsep.join([str(root), env.get("PYTHONPATH", "")])
+    proc = subprocess.run(
+        [sys.executable, "-c", _REPLAY_SCRIPT, str(tmp_path)],
+        capture_output=True, text=True, env=env, cwd=root, check=False,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    print(f"nfoc-robust 45 s, numpy without {features}: {out}")
+    assert out["max_rel"] <= 1e-12, out
+    assert out["samples_differing"] == 0 and out["lhat_differing"] == 0, out
 
 
 @pytest.mark.parametrize(

@@ -7,11 +7,11 @@ import subprocess
 import numpy as np
 import pytest
 
-from telecrane import plant as P
 from telecrane.crane import CraneModel, ModelOptions
 from telecrane.crane import kernels as K
 from telecrane.disturbances import ActuatorFaults, WindPulse, fault_force_nb, wind_force_nb
 from telecrane.export.build import STRICT_FLAGS, plant_sources
+from telecrane.simulation import plant as P
 
 from .c_helpers import load_crane, ptr, require_cc
 

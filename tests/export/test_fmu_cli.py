@@ -33,6 +33,21 @@ def test_cli_writes_a_valid_plant_fmu(tmp_path, capsys):
     assert code == 2 and "pass --force" in text
 
 
+def test_cli_writes_a_valid_fmi3_plant_fmu(tmp_path, capsys):
+    from .c_helpers import require_cc
+
+    require_cc()
+    fmpy = require_fmpy()
+    from fmpy.validation import validate_fmu
+
+    out = tmp_path / "crane3.fmu"
+    code, text = _run(["--what", "plant", "--fmi-version", "3", "--out", str(out)], capsys)
+    assert code == 0, text
+    assert "FMI 3.0 co-simulation" in text, text
+    assert validate_fmu(str(out)) == []
+    assert fmpy.read_model_description(str(out)).fmiVersion == "3.0"
+
+
 @pytest.mark.parametrize(
     ("argv", "words"),
     [
@@ -41,6 +56,7 @@ def test_cli_writes_a_valid_plant_fmu(tmp_path, capsys):
         (["--what", "plant", "--out", "no/such/dir/a.fmu"], "does not exist"),
         (["paper", "--alpha", "0.9", "--what", "plant", "--out", "a.fmu"], "cannot be combined"),
         (["--what", "controller", "--alpha", "1.5", "--out", "a.fmu"], "0 < alpha <= 1"),
+        (["--what", "plant", "--fmi-version", "2.0", "--out", "a.fmu"], "expected 2 or 3"),
     ],
 )
 def test_cli_usage_errors_are_one_line_with_status_2(argv, words, tmp_path, capsys, monkeypatch):

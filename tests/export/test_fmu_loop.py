@@ -1,6 +1,6 @@
 """Controller and closed-loop FMUs against telecrane's closed loop (NFOC alpha = 0.9, 45 s).
 
-The reference is :func:`telecrane.simulate.simulate` of the paper scenario with wind and faults
+The reference is :func:`telecrane.simulation.simulate` of the paper scenario with wind and faults
 (compiled engine: numba plant RK4 and numba control law). The FMU paths are C throughout: the
 plant FMU and the controller FMU (the C law of ``telecrane export c``) connected in a loop in
 Python through fmpy's FMU2Slave (1 ms communication step), and the closed-loop FMU alone.
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from telecrane.scenario import paper_scenario
-from telecrane.simulate import simulate
+from telecrane.simulation import simulate
 
 from .fmu_helpers import INPUTS, STATES, Slave, build, max_rel, require_fmpy
 

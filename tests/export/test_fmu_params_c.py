@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from telecrane.crane import CraneModel, CraneParams, ModelOptions
-from telecrane.crane.scenario import holding_inputs, initial_state, static_deformations
+from telecrane.crane.operating_point import holding_inputs, initial_state, static_deformations
 from telecrane.disturbances import ActuatorFaults, WindPulse
 from telecrane.export.build import build_shared, crane_sources, csrc_dir
 

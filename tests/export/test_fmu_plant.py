@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 from telecrane.crane import CraneModel, CraneParams, ModelOptions
-from telecrane.crane.scenario import holding_inputs, initial_state
+from telecrane.crane.operating_point import holding_inputs, initial_state
 from telecrane.disturbances import ActuatorFaults, WindPulse
 from telecrane.export.fmu import platform_dir
-from telecrane.plant import rk4_step_nb, work_array
 from telecrane.scenario import paper_scenario
+from telecrane.simulation.plant import rk4_step_nb, work_array
 
 from .fmu_helpers import INPUTS, STATES, Slave, build, max_rel, require_fmpy
 

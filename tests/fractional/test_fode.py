@@ -9,6 +9,8 @@ import pytest
 from telecrane.errors import ConfigError
 from telecrane.fractional import mittag_leffler, solve_fode
 
+from ..support.convergence import eoc
+
 
 def _decay(t, y):
     return -y
@@ -31,7 +33,7 @@ def test_relaxation_order_of_convergence(alpha):
     for h in hs:
         sol = solve_fode(_decay, 1.0, alpha, h, round(1 / h))
         errs.append(abs(sol.y[-1] - float(mittag_leffler(-1.0, alpha))))
-    slope = np.polyfit(np.log(hs), np.log(errs), 1)[0]
+    slope = eoc(hs, errs)
     declared = min(1.0 + alpha, 2.0)
     assert abs(slope - declared) < 0.2, f"alpha={alpha}: EOC {slope:.3f}, errors {errs}"
 

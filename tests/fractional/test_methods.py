@@ -20,6 +20,8 @@ from telecrane.fractional import (
     mittag_leffler,
 )
 
+from ..support.convergence import eoc, local_eoc
+
 NUS = [0.1, 0.3, 0.5, 0.7, 0.9]
 
 
@@ -78,8 +80,7 @@ def _eoc(op, method, f, exact_at_1, hs):
     for h in hs:
         t = _grid(h)
         errs.append(abs(evaluate(op, f(t), h, method)[-1] - exact_at_1))
-    slope = np.polyfit(np.log(hs), np.log(errs), 1)[0]
-    return slope, errs
+    return eoc(hs, errs), errs
 
 
 HS = np.array([1 / 16, 1 / 32, 1 / 64, 1 / 128, 1 / 256])
@@ -123,7 +124,7 @@ def _gl_grid_eoc(op, exact, skip_first: bool) -> tuple[np.ndarray, np.ndarray]:
         k = slice(1, None) if skip_first else slice(None)
         errs.append(np.linalg.norm(y[k] - exact(t[k])) / np.linalg.norm(exact(t[k])))
     errs = np.asarray(errs)
-    return errs, np.log2(errs[:-1] / errs[1:])
+    return errs, local_eoc(1.0 / ns, errs)
 
 
 @pytest.mark.parametrize("nu", [0.1, 0.5, 0.9])
@@ -255,13 +256,13 @@ def test_rl_derivative_is_left_inverse_of_integral(nu):
     h^(1 + nu) (measured 1.12, 1.25, 1.50 for nu = 0.1, 0.2, 0.5): L1 is applied to
     I^nu f ~ t^nu, which is not smooth at 0, so its order 2 - nu is not reached.
     """
-    errs = []
-    for h in (1 / 50, 1 / 100, 1 / 200, 1 / 400):
+    errs, hs = [], [1 / 50, 1 / 100, 1 / 200, 1 / 400]
+    for h in hs:
         t = _grid(h)
         f = np.cos(3 * t) + 0.5
         g = evaluate(RiemannLiouvilleDerivative(nu), evaluate(FractionalIntegral(nu), f, h), h)
         errs.append(np.max(np.abs(g - f)[t >= 0.5]))
-    slope = np.polyfit(np.log([1 / 50, 1 / 100, 1 / 200, 1 / 400]), np.log(errs), 1)[0]
+    slope = eoc(hs, errs)
     assert errs[-1] < 1e-3 and abs(slope - (1 + nu)) < 0.2, (
         f"nu={nu}: errors {errs}, EOC {slope:.2f}"
     )

@@ -36,7 +36,8 @@ def test_against_mpmath_reference():
     b in {1, 2}: < 1e-13. b = a: < 1e-12 (measured worst 5e-13 at a = 0.99, z = -50, where
     E_{a,a} = 4.3e-6 is the small difference of large parts; absolute error 2e-18).
     """
-    rows = list(csv.DictReader(DATA.open()))
+    with DATA.open(newline="") as fh:  # closed again: an open file left behind is an error
+        rows = list(csv.DictReader(fh))
     assert len(rows) >= 300
     worst: dict[str, tuple[float, object]] = {}
     for r in rows:

@@ -21,6 +21,8 @@ from telecrane.fractional import (
     stream_step_nb,
 )
 
+from ..support.convergence import eoc
+
 H = 1e-3
 N_LONG = 45_000
 
@@ -151,7 +153,7 @@ def test_rl_stream_converges_with_order_2_minus_nu(nu):
         t = np.arange(n) * h
         out = stream(RiemannLiouvilleDerivative(nu), h, 1, n, history="fast").run(1 + np.sin(t))
         errs.append(abs(out[-1] - exact))
-    slope = np.polyfit(np.log(hs), np.log(errs), 1)[0]
+    slope = eoc(hs, errs)
     assert abs(slope - (2 - nu)) < 0.2, f"nu={nu}: EOC {slope:.3f}, errors {errs}"
 
 

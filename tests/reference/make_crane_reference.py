@@ -16,7 +16,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from telecrane.crane import STATE_NAMES, CraneModel
-from telecrane.crane import scenario as sc
+from telecrane.crane import operating_point as sc
 
 T_END = 3.0
 T_OUT = np.linspace(0.0, T_END, 61)

@@ -8,6 +8,9 @@ import numpy as np
 import pytest
 
 from telecrane import reproduce as R
+from telecrane.reproduce import closed_form as CF
+
+from ..support.convergence import local_eoc
 
 
 def _ml(z, a):
@@ -24,9 +27,9 @@ def test_gl_solver_is_first_order_against_mittag_leffler(alpha):
     hs = (0.02, 0.01, 0.005)
     for h in hs:
         t = np.arange(0.0, T + 0.5 * h, h)
-        y = R._gl_linear(alpha, lam, 1.0, np.zeros_like(t), h)
+        y = CF._gl_linear(alpha, lam, 1.0, np.zeros_like(t), h)
         errs.append(float(np.max(np.abs(y - _ml(-lam * t**alpha, alpha)))))
-    orders = np.diff(np.log(errs)) / np.diff(np.log(hs))
+    orders = local_eoc(hs, errs)
     assert np.all(np.abs(orders - 1.0) < 0.15), f"errors {errs}, fitted orders {orders}"
 
 
@@ -35,8 +38,8 @@ def test_compiled_kernel_equals_python_reference():
     f = rng.normal(size=400)
     w = np.cumprod(np.r_[1.0, 1.0 - 1.9 / np.arange(1, 400)])
     z1, z2 = np.zeros(400), np.zeros(400)
-    R._gl_linear_nb(w, f, 0.35, 0.2, 0.01**-0.9, z1)
-    R._gl_linear_py(w, f, 0.35, 0.2, 0.01**-0.9, z2)
+    CF._gl_linear_nb(w, f, 0.35, 0.2, 0.01**-0.9, z1)
+    CF._gl_linear_py(w, f, 0.35, 0.2, 0.01**-0.9, z2)
     assert np.max(np.abs(z1 - z2)) <= 1e-12 * np.max(np.abs(z2)), np.max(np.abs(z1 - z2))
 
 

@@ -23,7 +23,7 @@ def test_plan_is_complete_and_paired():
         ("pid-stabilised", None),
     ):
         for d in ("none", "wind", "wind+faults"):
-            assert R._main_id(ctrl, alpha, d) in ids
+            assert R.main_id(ctrl, alpha, d) in ids
     for s in plan:
         if s.group != "main":
             assert s.reference in ids, s
@@ -85,3 +85,28 @@ def test_command_line_options():
     )
     assert args.quick and args.force and args.no_progress
     assert (args.out, args.workers, args.docs_figures, args.ts) == ("x", 3, "d", 0.002)
+
+
+def test_the_plan_reads_the_papers_facts():
+    from telecrane.disturbances import DISTURBANCES
+    from telecrane.paper import SECTION_4_3_CASES
+
+    assert R.SENSITIVITY_CASES == {k: dict(v) for k, v in SECTION_4_3_CASES.items()}
+    main = [s for s in R.build_plan() if s.group == "main"]
+    assert {s.disturbance for s in main} == set(DISTURBANCES)
+    assert len(main) == 6 * len(DISTURBANCES)
+
+
+def test_every_figure_draws_runs_of_the_plan():
+    from telecrane.reproduce.figures import KINDS
+
+    ids = {s.id for s in R.build_plan()}
+    for sp in R.FIGURES:
+        used = {rid for _, rid in (*sp.runs, *sp.baselines)} | {sp.reference} - {None}
+        assert used <= ids, (sp.stem, sorted(used - ids))
+        assert sp.kind in KINDS, sp
+    specs, missing = R.figure_specs(ids)
+    assert missing == [] and [s.stem for s in specs] == [s.stem for s in R.FIGURES]
+    specs, missing = R.figure_specs(ids - {"sens-case2", "nfoc-a0.95-wf"})
+    assert "fig11b_robustness_deviation: its runs are missing" in missing
+    assert "fig11_robustness: drawn without ['nfoc-a0.95-wf', 'sens-case2']" in missing

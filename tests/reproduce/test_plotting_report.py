@@ -11,6 +11,7 @@ import pytest
 from telecrane import plotting as P
 from telecrane import report as rep
 from telecrane.errors import ConfigError
+from telecrane.reproduce import narrative
 from telecrane.results import SimulationResult
 
 
@@ -152,7 +153,7 @@ def _fake_analysis(quick: bool, Ts: float):
 
 
 def test_block_footnote_names_the_rows_each_failed_run_blanks():
-    blocks = rep.comparison_blocks(_fake_analysis(False, 1e-3), 3, definitions=False)
+    blocks = narrative.comparison_blocks(_fake_analysis(False, 1e-3), 3, definitions=False)
     tables = {b.caption: b for b in blocks if isinstance(b, rep.Table)}
     assert [n for n in tables["ok block"].notes if "n/a" in n] == []
     na = [n for n in tables["pid block"].notes if n.startswith("n/a")]
@@ -165,7 +166,7 @@ def test_block_footnote_names_the_rows_each_failed_run_blanks():
 @pytest.mark.parametrize(("quick", "Ts"), [(False, 1e-3), (True, 1e-2), (False, 5e-3)])
 def test_ts_notice_beside_every_block_only_when_ts_is_not_the_scenarios(quick, Ts):
     an = _fake_analysis(quick, Ts)
-    blocks = rep.comparison_blocks(an, 3)
+    blocks = narrative.comparison_blocks(an, 3)
     tables = [b for b in blocks if isinstance(b, rep.Table)]
     assert len(tables) == 2
     coarse = quick or Ts != 1e-3

@@ -8,7 +8,8 @@ from types import SimpleNamespace
 import pytest
 
 from telecrane import report as rep
-from telecrane.report_html import math_html, slugify
+from telecrane.report.html import math_html, slugify
+from telecrane.reproduce import narrative
 
 
 def _page(tmp_path, *extra):
@@ -81,7 +82,8 @@ def test_figures_go_beside_the_tables_and_explanations_that_cite_them(tmp_path, 
 
         return fn
 
-    for name in (
+    sections = tuple((name, section(name)) for name, _ in narrative.SECTIONS)
+    assert [name for name, _ in sections] == [
         "closed_form",
         "settling",
         "wind_faults",
@@ -89,17 +91,19 @@ def test_figures_go_beside_the_tables_and_explanations_that_cite_them(tmp_path, 
         "pid_smc",
         "sensitivity",
         "literal",
-    ):
-        monkeypatch.setattr(rep, f"_explain_{name}", section(name))
-    monkeypatch.setattr(rep, "comparison_blocks", lambda an, t, **kw: [rep.Heading(f"T{t}", 2)])
-    monkeypatch.setattr(rep, "_status_counts", lambda an: {"ok": 1})
-    monkeypatch.setattr(rep, "_coarse_ts", lambda an: False)
+    ]
+    monkeypatch.setattr(narrative, "SECTIONS", sections)
+    monkeypatch.setattr(
+        narrative, "comparison_blocks", lambda an, t, **kw: [rep.Heading(f"T{t}", 2)]
+    )
+    monkeypatch.setattr(narrative, "_status_counts", lambda an: {"ok": 1})
+    monkeypatch.setattr(narrative, "coarse_ts", lambda an: False)
     figs = [
         (stem, stem, tmp_path / f"{stem}.png", None)
         for stem in ("fig03_boom_luff", "fig13_smc", "fig16_closed_form", "fig11b_dev", "fig99_x")
     ]
     an = SimpleNamespace(outcomes={}, Ts=0.01, figures=figs, missing_figures=[])
-    blocks = rep.paper_report(an)
+    blocks = narrative.paper_report(an)
     order = [b.text if isinstance(b, rep.Heading) else b.caption for b in blocks
              if isinstance(b, rep.Heading | rep.Figure)]  # fmt: skip
     order = [o for o in order if not o.startswith(("Reproduction", "Files"))]
@@ -107,3 +111,13 @@ def test_figures_go_beside_the_tables_and_explanations_that_cite_them(tmp_path, 
     assert order.index("fig16_closed_form") == order.index("closed_form") + 1
     assert order.index("fig11b_dev") == order.index("sensitivity") + 1
     assert order[-2:] == ["Other figures", "fig99_x"]
+
+
+def test_the_old_module_path_warns_and_reexports():
+    import importlib
+    import sys
+
+    sys.modules.pop("telecrane.report_html", None)
+    with pytest.warns(DeprecationWarning, match=r"telecrane\.report\.html"):
+        old = importlib.import_module("telecrane.report_html")
+    assert old.slugify is slugify and old.math_html is math_html

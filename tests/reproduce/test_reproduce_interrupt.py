@@ -11,7 +11,7 @@ import time
 import pytest
 
 from telecrane import reproduce as R
-from telecrane._reproduce_io import reusable_runs
+from telecrane.reproduce.io import reusable_runs
 
 
 @pytest.mark.slow
@@ -39,7 +39,8 @@ def test_ctrl_c_exits_130_and_leaves_only_whole_runs(tmp_path):
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
-    err = proc.stderr.read().decode()
+    with proc.stderr:  # closed here (an unclosed pipe is a ResourceWarning, an error)
+        err = proc.stderr.read().decode()
     lines = [ln for ln in err.splitlines() if ln.strip()]
     assert proc.returncode == 130, err
     assert len(lines) == 1 and "interrupted" in lines[0] and "resume" in lines[0], err
@@ -58,7 +59,7 @@ def test_resume_reuses_only_whole_runs_of_the_same_scenario(tmp_path):
     import json
     from types import SimpleNamespace
 
-    from telecrane._reproduce_io import settings_changes
+    from telecrane.reproduce.io import settings_changes
 
     runs = tmp_path / "runs"
     for rid, scn in (("same", {"Ts": 0.01}), ("other", {"Ts": 0.02}), ("partial", None)):

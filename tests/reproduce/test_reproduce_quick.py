@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import shutil
 
 import numpy as np
 import pandas as pd
@@ -16,6 +17,7 @@ from telecrane.config import load_scenario
 from telecrane.metrics import disturbance_deviation, output_metrics
 from telecrane.paper import paper_value
 from telecrane.report import fmt
+from telecrane.reproduce.runner import _execute
 from telecrane.results import SimulationResult
 from telecrane.scenario import Scenario
 
@@ -36,14 +38,15 @@ FIGURES = [
 
 
 @pytest.fixture(scope="module")
-def out(tmp_path_factory):
-    d = tmp_path_factory.mktemp("repro") / "results"
-    docs = d.parent / "docs_figures"
-    rc = main(
-        ["reproduce", "--quick", "--out", str(d), "--no-progress", "--docs-figures", str(docs)]
-    )
-    assert rc == 0, (d / "summary.csv").read_text() if (d / "summary.csv").exists() else rc
-    return d
+def out(quick_reproduction):
+    """The session's one ``reproduce --quick`` folder (tests/conftest.py); read only."""
+    return quick_reproduction
+
+
+def _summary(out) -> list[dict[str, str]]:
+    """The rows of ``summary.csv`` (the file closed again: warnings are errors)."""
+    with open(out / "summary.csv", encoding="utf-8", newline="") as fh:
+        return list(csv.DictReader(fh))
 
 
 def test_every_file_is_written(out):
@@ -71,7 +74,7 @@ def test_every_file_is_written(out):
 
 
 def test_summary_reports_every_run(out):
-    rows = list(csv.DictReader(open(out / "summary.csv", encoding="utf-8")))
+    rows = list(_summary(out))
     assert [r["id"] for r in rows] == [s.id for s in R.build_plan()]
     for r in rows:
         assert r["status"] in ("ok", "diverged"), r
@@ -109,7 +112,7 @@ def test_tables_hold_the_metrics_of_the_saved_series(out, table):
     for (ctrl, alpha), grp in df.groupby(["controller", "alpha"], dropna=False):
         a = None if pd.isna(alpha) else float(alpha)
         pctrl = "pid" if ctrl == "pid-stabilised" else ctrl
-        ids = {d: R._main_id(ctrl, a, d) for d in ("none", "wind", "wind+faults")}
+        ids = {d: R.main_id(ctrl, a, d) for d in ("none", "wind", "wind+faults")}
         res = {d: _load(out, i) for d, i in ids.items()}
         om = output_metrics(res["none"]) if res["none"].ok else None
         aw = (
@@ -221,7 +224,7 @@ def test_quick_mode_is_flagged_beside_every_table_block(out):
 
 def test_pid_block_has_one_footnote_naming_its_rows(out):
     _, rows, notes = _md_tables((out / "report.md").read_text())["PID (59) as printed"]
-    status = {r["id"]: r for r in csv.DictReader(open(out / "summary.csv", encoding="utf-8"))}
+    status = {r["id"]: r for r in _summary(out)}
     assert status["pid-none"]["status"] == "diverged", status["pid-none"]
     na = [n for n in notes if n.startswith("n/a")]
     assert len(na) == 1, notes
@@ -263,7 +266,7 @@ def test_markdown_tables_and_report_quote_the_computed_numbers(out):
         ]["ours"].iloc[0]
         assert f"our ess is {fmt(ess)}" in report
         assert f"prediction is {fmt(r['ess_pred'])}" in report
-    status = {r["id"]: r for r in csv.DictReader(open(out / "summary.csv", encoding="utf-8"))}
+    status = {r["id"]: r for r in _summary(out)}
     oc = status["pid-none"]
     # The printed PID (59) diverges with the Table 2 gains (spec section 5); the report says so.
     assert oc["status"] == "diverged", oc
@@ -287,7 +290,8 @@ def test_saved_scenarios_reload(out):
         assert isinstance(from_toml, Scenario) and from_toml.name == rid
 
 
-def test_rerun_resumes_the_complete_runs_and_refuses_other_settings(out, capsys):
+def test_rerun_resumes_the_complete_runs_and_refuses_other_settings(out, tmp_path, capsys):
+    out = shutil.copytree(out, tmp_path / "results")  # a copy: the shared folder stays as it is
     runs = sorted((out / "runs").iterdir())
     assert len(runs) == len(R.build_plan()) and all((d / "outcome.json").is_file() for d in runs)
     stamps = {d.name: (d / "result.json").stat().st_mtime_ns for d in runs}
@@ -327,7 +331,7 @@ def test_a_failed_run_does_not_stop_the_others(tmp_path):
     d_good["t_end"] = 0.5
     d_bad = dict(d_good, Ts=-1.0)
     (tmp_path / "runs").mkdir()
-    outcomes = R._execute(
+    outcomes = _execute(
         [(bad, d_bad), (good, d_good)],
         tmp_path / "runs",
         2,

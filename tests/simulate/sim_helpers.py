@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from telecrane.scenario import paper_scenario
-from telecrane.simulate import simulate
+from telecrane.simulation import simulate
 
 _CACHE: dict = {}
 

@@ -11,8 +11,8 @@ import time
 
 import pytest
 
-from telecrane import simulate as sim
 from telecrane.controllers.smc import smc_step_nb
+from telecrane.simulation import loop_cache as sim
 
 
 @pytest.fixture
@@ -46,13 +46,13 @@ def test_a_folder_others_can_write_is_never_used(fresh, monkeypatch):
     planted.chmod(0o777)  # what another local user could have prepared
     assert sim._loop_dir() == (None, False)
     with pytest.warns(RuntimeWarning, match="cache is skipped"):
-        assert sim._compiled_loop(smc_step_nb) is None
+        assert sim.compiled_loop(smc_step_nb) is None
 
 
 def test_a_valid_read_only_cache_is_used_and_a_stale_one_warns(fresh, monkeypatch):
     cache = fresh / "cache"
     monkeypatch.setenv("TELECRANE_CACHE_DIR", str(cache))
-    assert sim._compiled_loop(smc_step_nb) is not None  # writes the loop module
+    assert sim.compiled_loop(smc_step_nb) is not None  # writes the loop module
     (loop_file,) = cache.glob("loop_*.py")
     monkeypatch.setattr(sim, "_LOOPS", {})
     monkeypatch.setattr(sim, "_writable", lambda c: False)  # as if the folder were read-only
@@ -60,11 +60,11 @@ def test_a_valid_read_only_cache_is_used_and_a_stale_one_warns(fresh, monkeypatc
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        assert sim._compiled_loop(smc_step_nb) is not None
+        assert sim.compiled_loop(smc_step_nb) is not None
     loop_file.write_text("# an older version's loop\n")
     monkeypatch.setattr(sim, "_LOOPS", {})
     with pytest.warns(RuntimeWarning, match="read-only and holds no loop of this version"):
-        assert sim._compiled_loop(smc_step_nb) is None
+        assert sim.compiled_loop(smc_step_nb) is None
 
 
 def test_loops_of_another_installed_version_are_not_evicted(fresh, monkeypatch):
@@ -78,5 +78,5 @@ def test_loops_of_another_installed_version_are_not_evicted(fresh, monkeypatch):
     old.write_text("# a loop nobody used for a year\n")
     year_ago = time.time() - 365 * 86400
     os.utime(old, (year_ago, year_ago))
-    assert sim._compiled_loop(smc_step_nb) is not None
+    assert sim.compiled_loop(smc_step_nb) is not None
     assert other.exists() and not old.exists()

@@ -9,12 +9,14 @@ import math
 
 import numpy as np
 import pytest
-from sim_helpers import run_paper
 
 from telecrane.controllers import make_config, rbf
 from telecrane.crane.model import CraneModel
 from telecrane.scenario import paper_scenario
-from telecrane.simulate import simulate
+from telecrane.simulation import simulate
+
+from ..support.convergence import eoc
+from .sim_helpers import run_paper
 
 LAM = np.array([0.9, 0.35, 0.6])  # Table 2, NFOC
 ETA = np.array([12e-3, 15e-3, 14e-3])
@@ -229,7 +231,7 @@ def test_sampled_mode_converges_to_the_continuous_mode_with_order_one():
         a = samp.x[:: round(grid / Ts), :5]
         b = cont.x[:: round(grid / 2.5e-4), :5]
         errs.append(float(np.max(np.abs(a - b))))
-    slope = np.polyfit(np.log(Tss), np.log(errs), 1)[0]
+    slope = eoc(Tss, errs)
     print("sampled vs continuous, max|dq| at Ts =", Tss, ":", errs, "fitted order", slope)
     assert abs(slope - 1.0) <= 0.2, slope
 

@@ -11,7 +11,7 @@ import pytest
 from telecrane.disturbances import ActuatorFaults, WindPulse
 from telecrane.errors import ConfigError
 from telecrane.scenario import DivergenceBounds, SensorNoise, paper_scenario
-from telecrane.simulate import run_case, simulate
+from telecrane.simulation import run_case, simulate
 
 # Disturbances moved into the first second so that a short NumPy run exercises them: the wind
 # pulse and all three faults (the luff fault read as an 80 % loss of Fl, which depends on u and
@@ -129,7 +129,7 @@ def test_extension_runaway_is_a_divergence_in_both_engines():
 def test_run_case_flat_metrics():
     cfg = paper_scenario("smc", t_end=5.0).to_dict()
     out = run_case(cfg, seed=3)
-    for key in ("Mp_psi", "ts_q", "ess_s", "iae_theta", "effort_Fl", "chattering_Mh"):
+    for key in ("Mp_psi", "ts_q", "ess_s", "IAE_theta", "effort_Fl", "chattering_Mh"):
         assert key in out and isinstance(out[key], float), key
     assert out["status"] == "ok" and out["seed"] == 3 and math.isnan(out["t_fail"])
     assert out["wall_time"] > 0

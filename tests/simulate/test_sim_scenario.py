@@ -10,8 +10,8 @@ import tomllib
 import numpy as np
 import pytest
 
+from telecrane.crane.operating_point import initial_state, target
 from telecrane.crane.params import CraneParams
-from telecrane.crane.scenario import initial_state, target
 from telecrane.errors import ConfigError
 from telecrane.scenario import Scenario, SensorNoise, paper_scenario
 

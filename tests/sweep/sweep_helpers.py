@@ -6,13 +6,19 @@ import copy
 from typing import Any
 
 import pandas as pd
-import sweep_standin
 
 from telecrane.sweep import parse_spec
 from telecrane.sweep.spec import register_runner
 
+from . import sweep_standin
+
+#: The stand-in runner, named by its package path (``tests.sweep.sweep_standin:run_case``): process
+#: pools import it in their workers, so the repository root is on ``sys.path`` (pytest
+#: ``pythonpath``) and on ``PYTHONPATH`` of the command-line subprocesses.
+RUNNER = f"{sweep_standin.__name__}:run_case"
+
 # The stand-in runner is trusted like a plug-in (spec files may name it without --allow-runner).
-register_runner("sweep_standin:run_case")
+register_runner(RUNNER)
 
 #: Columns that legitimately differ between two executions of the same sweep (timing only).
 TIMING = ("wall_time",)
@@ -26,7 +32,7 @@ def standin_doc(draws: int = 20, design: str = "lhs", **sweep: Any) -> dict[str,
             "draws": draws,
             "seed": 7,
             "design": design,
-            "runner": "sweep_standin:run_case",
+            "runner": RUNNER,
             **sweep,
         },
         "base": {"scenario": "inline", "config": copy.deepcopy(sweep_standin.BASE)},

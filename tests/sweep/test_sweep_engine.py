@@ -10,12 +10,13 @@ import os
 import numpy as np
 import pandas as pd
 import pytest
-import sweep_standin
 from scipy import stats
-from sweep_helpers import comparable, standin_doc, standin_spec
 
 from telecrane.errors import ConfigError
 from telecrane.sweep import analysis, build_tasks, load_table, parse_spec, run_sweep
+
+from . import sweep_standin
+from .sweep_helpers import comparable, standin_doc, standin_spec
 
 
 @pytest.fixture(scope="module")
@@ -75,8 +76,10 @@ def test_process_pool_and_dask_give_identical_tables(serial_run, tmp_path):
     # A real LocalCluster with 2 worker processes (about 2 s to start with the stand-in runner;
     # the real-simulator version in test_sweep_real.py uses threads to skip the compilation).
     with (
+        # dashboard_address ":0": a free port (the scheduler's HTTP server warns, an error
+        # here, when the default 8787 is taken by another cluster on the machine)
         distributed.LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
         ) as cluster,
         distributed.Client(cluster) as client,
     ):
@@ -251,7 +254,8 @@ def test_metric_units_follow_telecrane_metrics():
 
     assert analysis.metric_unit("ess_psi") == "deg" == _unit("psi", "ess")
     assert analysis.metric_unit("Mp_theta") == "deg" and analysis.metric_unit("Mp_q") == "%"
-    assert analysis.metric_unit("iae_s") == "m s" and analysis.metric_unit("ts_theta") == "s"
+    assert analysis.metric_unit("IAE_s") == "m s" and analysis.metric_unit("ts_theta") == "s"
+    assert analysis.metric_unit("iae_s") is None  # the lower-case alias is gone (metrics.py)
     assert analysis.metric_unit("peak_Mh") == "N m"
     assert analysis.metric_unit("chattering_Fl") == "N/s"
     assert analysis.metric_unit("Aw_q") == "m" and analysis.metric_unit("Af_psi") == "deg"

@@ -1,4 +1,4 @@
-"""Sweeps over the real simulator (telecrane.simulate.run_case) on short horizons."""
+"""Sweeps over the real simulator (telecrane.simulation.run_case) on short horizons."""
 
 from __future__ import annotations
 
@@ -8,10 +8,11 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
-from sweep_helpers import comparable
 
 from telecrane.errors import ConfigError
 from telecrane.sweep import base_configs, build_tasks, load_spec, parse_spec, run_sweep
+
+from .sweep_helpers import comparable
 
 T_END = 0.5  # s: 500 samples at Ts = 1 ms; enough to leave the start and excite every channel
 
@@ -67,13 +68,13 @@ def serial_real(tmp_path_factory):
 
 def test_real_sweep_matches_the_simulators_own_uncertainty_path(serial_real):
     from telecrane.scenario import SensorNoise, paper_scenario
-    from telecrane.simulate import run_case
+    from telecrane.simulation import run_case
 
     df = serial_real.table
     assert (df["status"] == "ok").all(), df[["run_id", "status", "message"]]
     # The draws reach the simulation: the luff IAE differs between draws for each controller.
     for _, sub in df.groupby("controller"):
-        assert sub["iae_psi"].nunique() == len(sub)
+        assert sub["IAE_psi"].nunique() == len(sub)
     # Independent cross-path: the same run built by paper_scenario(uncertainty=...) (the
     # simulator's ParameterUncertainty) instead of the sweep's dotted-path edits.
     spec = parse_spec(real_doc())
@@ -101,8 +102,10 @@ def test_real_sweep_matches_the_simulators_own_uncertainty_path(serial_real):
 def test_real_sweep_on_dask_equals_serial(serial_real, tmp_path):
     distributed = pytest.importorskip("distributed")
     with (
+        # dashboard_address ":0": a free port (the scheduler's HTTP server warns, an error
+        # here, when the default 8787 is taken by another cluster on the machine)
         distributed.LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None
+            n_workers=2, threads_per_worker=1, processes=False, dashboard_address=":0"
         ) as cluster,
         distributed.Client(cluster) as client,
     ):
@@ -129,7 +132,7 @@ def test_real_divergence_is_recorded_not_dropped(tmp_path):
     row = res.table.iloc[0]
     assert row["status"] == "diverged", row["message"]
     assert 0 < row["t_fail"] < 6.0 and "diverged at t" in row["message"]
-    assert math.isnan(row["iae_psi"])
+    assert math.isnan(row["IAE_psi"])
 
 
 def test_docs_examples_run(capsys):

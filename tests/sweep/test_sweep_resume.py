@@ -13,13 +13,15 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-import sweep_standin
-from sweep_helpers import comparable, standin_doc, standin_spec, to_toml
 
 from telecrane.errors import ConfigError
 from telecrane.sweep import SpecMismatchError, SweepStore, parse_spec, run_sweep
 
-HERE = Path(__file__).resolve().parent
+from . import sweep_standin
+from .sweep_helpers import comparable, standin_doc, standin_spec, to_toml
+
+#: The repository root: the command-line subprocesses import the stand-in runner from there.
+ROOT = Path(__file__).resolve().parents[2]
 
 
 class _Stop(KeyboardInterrupt):
@@ -68,7 +70,7 @@ def test_sigkill_halfway_then_rerun_completes(tmp_path):
     out = tmp_path / "sw"
     env = {
         **os.environ,
-        "PYTHONPATH": os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]),
+        "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
         "STANDIN_LOG": str(tmp_path / "first.log"),
     }
     cmd = [sys.executable, "-m", "telecrane", "sweep", str(spec_path), "--allow-runner"]
@@ -90,7 +92,9 @@ def test_sigkill_halfway_then_rerun_completes(tmp_path):
     finally:
         os.killpg(proc.pid, signal.SIGKILL)  # the whole session we started: CLI and workers
         proc.wait(timeout=30)
-    assert proc.returncode == -signal.SIGKILL, proc.stderr.read().decode()
+    with proc.stderr:  # closed here (an unclosed pipe is a ResourceWarning, an error)
+        err = proc.stderr.read().decode()
+    assert proc.returncode == -signal.SIGKILL, err
     before = {p.name: p.read_bytes() for p in (out / "parts").glob("*.json")}
     assert 6 <= len(before) < 32, f"expected a partial sweep, found {len(before)} part files"
     for data in before.values():  # atomic writes: every part file parses
@@ -200,7 +204,7 @@ def test_ctrl_c_stops_cleanly_and_resumes(tmp_path):
     out = tmp_path / "sw"
     env = {
         **os.environ,
-        "PYTHONPATH": os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]),
+        "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
     }
     cmd = [sys.executable, "-m", "telecrane", "sweep", str(spec_path), "--allow-runner"]
     cmd += ["--out", str(out)]
@@ -222,7 +226,8 @@ def test_ctrl_c_stops_cleanly_and_resumes(tmp_path):
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
-    err = proc.stderr.read().decode()
+    with proc.stderr:  # closed here (an unclosed pipe is a ResourceWarning, an error)
+        err = proc.stderr.read().decode()
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err, err
     n_before = len(list((out / "parts").glob("*.json")))

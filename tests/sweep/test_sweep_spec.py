@@ -8,13 +8,14 @@ import math
 import numpy as np
 import pytest
 from scipy import stats
-from sweep_helpers import standin_doc, standin_spec
 
 from telecrane.config.paths import assign as apply_path
 from telecrane.config.paths import get as get_path
 from telecrane.config.paths import leaf_paths
 from telecrane.errors import ConfigError
 from telecrane.sweep import Distribution, base_configs, build_tasks, load_spec, parse_spec
+
+from .sweep_helpers import standin_doc, standin_spec
 
 
 def _doc_with(path: str, value, doc=None):
@@ -233,7 +234,8 @@ def test_metric_typo_is_refused_when_the_spec_is_parsed(tmp_path):
     assert "unknown metric name(s) ['ess_psy']" in msg, msg
     assert "did you mean ['ess_psi'" in msg, msg
     for valid in run_case_metrics():
-        assert valid in msg, f"{valid!r} missing from the list of valid metrics: {msg}"
+        if not valid.startswith("iae_"):  # the old spelling is refused, not listed
+            assert valid in msg, f"{valid!r} missing from the list of valid metrics: {msg}"
     # the same through a file, before any run or file in --out
     spec_file = tmp_path / "typo.toml"
     spec_file.write_text(
@@ -241,11 +243,19 @@ def test_metric_typo_is_refused_when_the_spec_is_parsed(tmp_path):
     )
     with pytest.raises(ConfigError, match=r"typo\.toml: sweep\.metrics: unknown metric"):
         load_spec(spec_file)
-    assert parse_spec(_paper_doc(["ess_psi", "iae_q", "chattering_Fe"])).metrics == (
+    assert parse_spec(_paper_doc(["ess_psi", "IAE_q", "chattering_Fe"])).metrics == (
         "ess_psi",
-        "iae_q",
+        "IAE_q",
         "chattering_Fe",
     )
+
+
+def test_the_lower_case_iae_names_are_refused_with_their_new_name():
+    with pytest.raises(ConfigError) as info:
+        parse_spec(_paper_doc(["ess_psi", "iae_psi"]))
+    msg = str(info.value)
+    assert msg.startswith("sweep.metrics: 'iae_psi' is now called 'IAE_psi'"), msg
+    assert "\n" not in msg
 
 
 def test_run_case_metric_names_come_from_metrics_summary():
@@ -255,10 +265,10 @@ def test_run_case_metric_names_come_from_metrics_summary():
 
     names = run_case_metrics()
     assert len(names) == len(set(names))
-    # every output metric of every output, the iae alias, and the input metrics
+    # every output metric of every output (IAE_<output> among them), and the input metrics
     for m in OUTPUT_METRICS:
         for o in OUTPUT_NAMES:
-            assert f"{m}_{o}" in names and f"iae_{o}" in names
+            assert f"{m}_{o}" in names
     for m in ("peak", "effort", "chattering"):
         assert m in DEFINITIONS
         for i in INPUT_NAMES:

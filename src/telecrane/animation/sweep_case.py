@@ -91,7 +91,7 @@ def sweep_case(folder: str | Path, draw: int, controller: str | None = None) -> 
     """
     from telecrane.config.paths import assign as apply_path
     from telecrane.scenario import Scenario
-    from telecrane.simulate import simulate
+    from telecrane.simulation import simulate
     from telecrane.sweep.spec import _DEFAULT_RUNNER
 
     src = Path(folder)

@@ -30,7 +30,7 @@ def option_words() -> dict[str, tuple[str, ...]]:
     """Values of options that the parser leaves free (checked in ``run``), by option string."""
     from telecrane.controllers import controller_names
     from telecrane.scenario import DISTURBANCES, MODES
-    from telecrane.simulate import ENGINES
+    from telecrane.simulation import ENGINES
 
     return {
         "--controller": tuple(controller_names()),

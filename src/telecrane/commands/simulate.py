@@ -126,7 +126,7 @@ def _build_scenario(args: argparse.Namespace):
     from telecrane.controllers import CONTROLLERS
     from telecrane.errors import ConfigError
     from telecrane.scenario import DISTURBANCES, MODES, paper_scenario
-    from telecrane.simulate import ENGINES
+    from telecrane.simulation import ENGINES
 
     _valid("controller", args.controller, CONTROLLERS)
     _valid("disturbance", args.disturbance, DISTURBANCES)
@@ -256,7 +256,7 @@ def _write_toml(scn, path: Path) -> None:
 def run(args: argparse.Namespace) -> int:
     from telecrane import metrics
     from telecrane.errors import ConfigError
-    from telecrane.simulate import simulate
+    from telecrane.simulation import simulate
 
     scn = _build_scenario(args)
     if scn.mode == "continuous" and args.engine == "compiled":

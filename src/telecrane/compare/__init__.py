@@ -1,7 +1,8 @@
 """``telecrane compare``: every controller on the same held-out uncertainty draws.
 
 The fair comparison of issue 9: a specification (:mod:`telecrane.compare.spec`, the sweep's
-grammar plus gains per controller) is run by the sweep engine (paired, resumable, any executor)
+grammar plus gains per controller) is run by the sweep engine (paired, resumable; locally on the
+one process executor of :mod:`telecrane.execution`, or on Dask)
 with the run functions of :mod:`telecrane.compare.runner` (metrics, Aw/Af, estimator tracking),
 and :mod:`telecrane.compare.report` writes the tables, figures and report.md / report.html from
 the numbers (:mod:`telecrane.compare.stats`: Wilson intervals, paired differences, ranking).

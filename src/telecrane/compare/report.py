@@ -172,7 +172,7 @@ def _estimator_figure(spec: CompareSpec, table: pd.DataFrame, path: Path) -> Pat
     """Re-simulate one draw for every estimator entry and plot Lhat against L_true - L_nom."""
     from telecrane.compare.runner import INPUTS
     from telecrane.scenario import Scenario
-    from telecrane.simulate import simulate
+    from telecrane.simulation import simulate
     from telecrane.sweep.analysis import _save
     from telecrane.sweep.engine import build_tasks
 

@@ -2,7 +2,8 @@
 
 :func:`run_with_deviations` runs one draw three times with the same plant and sensor-noise seed:
 with wind and faults (the run whose metrics are reported), without faults and without either,
-and adds the deviations of the spec's section 6 (:func:`telecrane.metrics.disturbance_deviation`):
+and adds the disturbance deviations Aw, Af (docs/model.md#item-27;
+:func:`telecrane.metrics.disturbance_deviation`):
 
 - ``Aw_<out> = max_{t >= t_w} |y_wind - y_none|`` with ``t_w`` the wind pulse's onset
   (the paper's 20 s),
@@ -75,7 +76,7 @@ def estimator_metrics(t: np.ndarray, lhat: np.ndarray, lmis: np.ndarray, t_from:
 
 def _simulate(config: dict, seed: int):
     from telecrane.scenario import Scenario
-    from telecrane.simulate import simulate
+    from telecrane.simulation import simulate
 
     scn = dataclasses.replace(Scenario.from_dict(config), seed=int(seed))
     return simulate(scn), scn

@@ -15,8 +15,8 @@ keys per controller::
     rank_by = ["ess_q", "Aw_q"]    # metrics of the ranking (default: RANK_BY)
     tuning_specs = []              # more tuning specs whose seeds the held-out seed must avoid
 
-    [base]                         # as in a sweep
-    scenario = "paper"
+    [base]                         # as in a sweep (telecrane.config.base), paper form only:
+    scenario = "paper"             # every entry names its controller
     disturbance = "wind+faults"
     set = { t_end = 45.0, Ts = 0.001 }
 
@@ -38,9 +38,14 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+from telecrane.config.base import PAPER, flatten_set
 from telecrane.errors import ConfigError
+from telecrane.validation import check_keys, expected
+
+if TYPE_CHECKING:  # pragma: no cover
+    from telecrane.sweep.spec import SweepSpec
 
 __all__ = [
     "COMPARE_KEYS",
@@ -158,7 +163,7 @@ class CompareSpec:
 
     name: str
     description: str
-    sweep: Any
+    sweep: SweepSpec
     entries: tuple[Entry, ...]
     reference: str
     deviations: bool
@@ -171,19 +176,10 @@ class CompareSpec:
         return [e.label for e in self.entries]
 
 
-def _err(where: str, expected: str, got: Any, fix: str) -> ConfigError:
-    return ConfigError(f"{where}: expected {expected}, got {got!r}. {fix}")
-
-
 def _keys(table: Any, allowed: tuple[str, ...], where: str) -> dict[str, Any]:
     if not isinstance(table, Mapping):
-        raise _err(where, "a table", table, "See docs/compare.md.")
-    unknown = [k for k in table if k not in allowed]
-    if unknown:
-        raise ConfigError(
-            f"{where}: unknown key(s) {unknown}; valid keys are {list(allowed)}. Remove or "
-            "rename them."
-        )
+        raise expected(where, "a table", table, "See docs/compare.md.")
+    check_keys(table, allowed, where)
     return dict(table)
 
 
@@ -250,7 +246,7 @@ def _gains(
     """Read the ``[controller]`` table of a gains file; returns (table, source, draws seed)."""
     where = f"controllers.{entry}.gains"
     if not isinstance(gains, str):
-        raise _err(where, "'printed', a shipped tuned name or a file path", gains, "")
+        raise expected(where, "'printed', a shipped tuned name or a file path", gains)
     shipped = _shipped("tuned")
     if gains in shipped:
         text, source = shipped[gains].read_text(encoding="utf-8"), f"tuned/{gains}.toml (shipped)"
@@ -293,13 +289,11 @@ def _gains(
 
 
 def _entry(label: str, tab: Any, root: Path | None) -> tuple[Entry, dict[str, Any], int | None]:
-    from telecrane.sweep.spec import _parse_set
-
     where = f"controllers.{label}"
     t = _keys(tab, ENTRY_KEYS, where)
     ctrl = t.get("controller")
     if not isinstance(ctrl, str):
-        raise _err(f"{where}.controller", "a controller name", ctrl, 'e.g. "nfoc" or "smc".')
+        raise expected(f"{where}.controller", "a controller name", ctrl, 'e.g. "nfoc" or "smc".')
     alpha = t.get("alpha")
     gains = t.get("gains", "printed")
     overrides: list[tuple[str, Any]] = []
@@ -316,9 +310,9 @@ def _entry(label: str, tab: Any, root: Path | None) -> tuple[Entry, dict[str, An
     use_est = t.get("use_estimator")
     if use_est is not None:
         if not isinstance(use_est, bool):
-            raise _err(f"{where}.use_estimator", "true or false", use_est, "")
+            raise expected(f"{where}.use_estimator", "true or false", use_est)
         overrides.append(("controller.use_estimator", use_est))
-    overrides += list(_parse_set(t.get("set", {}), f"{where}.set"))
+    overrides += list(flatten_set(t.get("set", {}), f"{where}.set"))
     sweep_tab: dict[str, Any] = {"controller": ctrl, "set": dict(overrides)}
     if alpha is not None:
         sweep_tab["alpha"] = alpha
@@ -362,7 +356,7 @@ def parse_compare_spec(
         )
     deviations = c.get("deviations", True)
     if not isinstance(deviations, bool):
-        raise _err(f"{source}: compare.deviations", "true or false", deviations, "")
+        raise expected(f"{source}: compare.deviations", "true or false", deviations)
     rootp = Path(root) if root is not None else None
     ctrls = d.get("controllers")
     if not isinstance(ctrls, Mapping) or not ctrls:
@@ -388,8 +382,15 @@ def parse_compare_spec(
         "controllers": tabs,
         "params": d.get("params", {}),
     }
+    base = d.get("base", {})
+    if isinstance(base, Mapping) and base.get("scenario", PAPER) != PAPER:
+        raise ConfigError(
+            f"{source}: base.scenario: a comparison runs every entry's controller (with its "
+            f"gains) on the paper's scenario, so base.scenario must be 'paper', got "
+            f"{base.get('scenario')!r}. Put fixed changes of the scenario in base.set."
+        )
     try:
-        sweep = parse_spec(sweep_doc)
+        sweep = parse_spec(sweep_doc, root=rootp)
         if deviations and sweep.disturbance != "wind+faults":
             raise ConfigError(
                 "compare.deviations = true needs base.disturbance = 'wind+faults' (Aw and Af "
@@ -408,7 +409,7 @@ def parse_compare_spec(
         )
     rank_by = _rank_by(c, deviations, source)
     seeds = _held_out(c, sweep.seed, rootp, gain_seeds, source)
-    desc = d.get("description", "")
+    desc = d.get("description")
     return CompareSpec(
         name=str(c.get("name", "compare")),
         description=str(desc),
@@ -429,7 +430,9 @@ def _rank_by(c: Mapping[str, Any], deviations: bool, source: str) -> list[str]:
     rank_by = c.get("rank_by", default)
     valid = [*run_case_metrics(), *(f"{a}_{o}" for a in ("Aw", "Af") for o in _OUTPUTS)]
     if not isinstance(rank_by, list) or not rank_by or not all(isinstance(m, str) for m in rank_by):
-        raise _err(f"{source}: compare.rank_by", "a non-empty list of metric names", rank_by, "")
+        raise expected(
+            f"{source}: compare.rank_by", "a non-empty list of metric names", rank_by, ""
+        )
     bad = [m for m in rank_by if m not in valid or (m[:3] in ("Aw_", "Af_") and not deviations)]
     if bad:
         raise ConfigError(
@@ -445,7 +448,7 @@ def _held_out(
     """Every tuning seed; a ConfigError if the comparison's seed is one of them."""
     extra = c.get("tuning_specs", [])
     if not isinstance(extra, list):
-        raise _err(f"{source}: compare.tuning_specs", "a list of file paths", extra, "")
+        raise expected(f"{source}: compare.tuning_specs", "a list of file paths", extra)
     extra_paths = tuple(
         str(rootp / p) if rootp is not None and (rootp / p).is_file() else p for p in extra
     )

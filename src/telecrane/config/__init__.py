@@ -6,6 +6,12 @@ paths
     sweeps, tuning and comparisons share.
 files
     Scenario files: TOML <-> :class:`telecrane.scenario.Scenario` (preset and resolved layouts).
+preset
+    The preset keys (``controller``, ``alpha``, ``disturbance``, ``uncertainty``) of
+    ``paper_scenario``, checked once for scenario files and ``[base]`` tables.
+base
+    The one ``[base]`` grammar of sweeps, tuning specifications and comparisons
+    (:func:`~telecrane.config.base.parse_base` -> :class:`~telecrane.config.base.BaseSpec`).
 
 The one type check of user values is :mod:`telecrane.validation`; the list of disturbance presets
 is :data:`telecrane.disturbances.DISTURBANCES`. The names of the scenario-file API are re-exported

@@ -46,10 +46,11 @@ from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from telecrane.config.paths import merge_strict, nest
+from telecrane.config.paths import merge_strict, nest, parse
+from telecrane.config.preset import PRESET_KEYS, check_preset
 from telecrane.disturbances import DISTURBANCES
 from telecrane.errors import ConfigError
-from telecrane.validation import type_name
+from telecrane.validation import plain, type_name
 
 if TYPE_CHECKING:  # pragma: no cover
     from telecrane.scenario import Scenario
@@ -65,8 +66,6 @@ __all__ = [
     "shipped_scenarios",
 ]
 
-#: Keys of the ``[preset]`` table (the arguments of ``paper_scenario``).
-PRESET_KEYS: tuple[str, ...] = ("controller", "alpha", "disturbance", "uncertainty")
 #: Top-level keys that belong to the file, not to the Scenario.
 FILE_KEYS: tuple[str, ...] = ("format", "description", "preset", "unset")
 #: Fields a file without ``[preset]`` must give (or list in ``unset``): what defines the case.
@@ -252,51 +251,7 @@ def _validate_preset(preset: Any, source: str) -> dict[str, Any]:
         raise ConfigError(
             f"{source}: unknown key(s) {unknown} in [preset]; valid keys are {list(PRESET_KEYS)}"
         )
-    out: dict[str, Any] = {}
-    if "controller" in preset:
-        c = preset["controller"]
-        valid = _controller_names()
-        if not isinstance(c, str) or (valid and c not in valid):
-            raise ConfigError(
-                f"{source}: key 'preset.controller' must be one of {valid}, got {c!r}"
-            )
-        out["controller"] = c
-    if "alpha" in preset:
-        a = preset["alpha"]
-        if isinstance(a, bool) or not isinstance(a, int | float) or not (0.0 < a <= 1.0):
-            raise ConfigError(
-                f"{source}: key 'preset.alpha' must be a number with 0 < alpha <= 1 (the "
-                f"fractional order; the paper uses 1, 0.95 and 0.9), got {a!r}"
-            )
-        out["alpha"] = float(a)
-    if "disturbance" in preset:
-        d = preset["disturbance"]
-        if d not in DISTURBANCES:
-            raise ConfigError(
-                f"{source}: key 'preset.disturbance' must be one of {list(DISTURBANCES)}, got {d!r}"
-            )
-        out["disturbance"] = d
-    if "uncertainty" in preset:
-        u = preset["uncertainty"]
-        if not isinstance(u, Mapping):
-            raise ConfigError(
-                f"{source}: key 'preset.uncertainty' must be a table of relative parameter "
-                f"changes, e.g. {{ mp = 1.0, bp = -0.2 }}, got {type_name(u)}"
-            )
-        valid = _crane_param_names()
-        for k, v in u.items():
-            if valid and k not in valid:
-                raise ConfigError(
-                    f"{source}: unknown parameter {k!r} in 'preset.uncertainty'; valid "
-                    f"parameters are {valid}"
-                )
-            if isinstance(v, bool) or not isinstance(v, int | float) or not v > -1.0:
-                raise ConfigError(
-                    f"{source}: key 'preset.uncertainty.{k}' must be a relative change > -1 "
-                    f"(e.g. 0.2 for +20 %), got {v!r}"
-                )
-        out["uncertainty"] = {k: float(v) for k, v in u.items()}
-    return out
+    return check_preset(preset, source)
 
 
 def _check_preset_contradictions(
@@ -332,22 +287,6 @@ def _check_preset_contradictions(
             )
 
 
-def _controller_names() -> list[str]:
-    from telecrane.controllers import controller_names
-
-    return list(controller_names())
-
-
-def _crane_param_names() -> list[str]:
-    try:
-        import dataclasses
-
-        from telecrane.crane import CraneParams
-    except ImportError:  # pragma: no cover
-        return []
-    return [f.name for f in dataclasses.fields(CraneParams)]
-
-
 def merge_overrides(
     base: Mapping[str, Any], overrides: Mapping[str, Any], source: str = "overrides"
 ) -> dict:
@@ -361,7 +300,11 @@ def merge_overrides(
 
 
 def _apply_unset(d: dict, dotted: str, source: str) -> None:
-    parts = dotted.split(".")
+    """Set the value at the dotted key path ``dotted`` of ``d`` to None (a TOML null)."""
+    try:
+        parts = [str(p) for p in parse(dotted)]
+    except ConfigError as exc:
+        raise ConfigError(f"{source}: 'unset' entry {dotted!r}: {exc}") from None
     cur: Any = d
     for i, p in enumerate(parts[:-1]):
         nxt = cur.get(p) if isinstance(cur, dict) else None
@@ -463,12 +406,7 @@ def _string(s: str) -> str:
 
 
 def _value(v: Any, where: str) -> str:
-    import numpy as np
-
-    if isinstance(v, np.ndarray):
-        v = v.tolist()
-    elif isinstance(v, np.generic):
-        v = v.item()
+    v = plain(v)  # NumPy scalars and arrays to Python values
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, int):

@@ -11,12 +11,15 @@ name               controller
 ``pid-stabilised`` :class:`StabilisedPID`: ours, LQR-tuned PD + small integral of ea
 =================  ===================================================================
 
-Every controller: ``init(model, ref, x0, Ts, n_steps) -> state``,
-``step(state, k, t, x) -> (state, u, info)`` (NumPy reference, pure),
-``compile(model, ref, x0, Ts, n_steps) -> CompiledController`` (numba),
-``continuous_form(model, ref, x0) -> ContinuousForm`` (integer order). ``info`` has the layout
-:data:`INFO_FIELDS`. Switching functions and the chattering measure are in
-:mod:`telecrane.controllers.switching`; actuator limits in :mod:`telecrane.controllers.limits`.
+Every controller derives from the abstract :class:`Controller`:
+``compile(model, ref, x0, Ts, n_steps) -> CompiledController`` (the numba kernel: the one
+source of the law), ``init(model, ref, x0, Ts, n_steps) -> state`` and
+``step(state, k, t, x) -> (state, u, info)`` (NumPy engine, pure: the kernel on a copy),
+``continuous_form(model, ref, x0) -> ContinuousForm`` (integer order; the same kernel pieces).
+``info`` has the layout :data:`INFO_FIELDS`. A user adds a controller with
+:func:`register_controller` (``docs/controllers.md``). Switching functions are in
+:mod:`telecrane.controllers.switching` (the chattering measures in :mod:`telecrane.signals`);
+actuator limits in :mod:`telecrane.controllers.limits`.
 """
 
 from __future__ import annotations
@@ -47,6 +50,7 @@ from telecrane.controllers.registry import (
     make_config,
     make_controller,
     register_controller,
+    unregister_controller,
 )
 from telecrane.controllers.smc import SMC, SMCConfig
 from telecrane.controllers.switching import (
@@ -91,5 +95,6 @@ __all__ = [
     "register_controller",
     "switch",
     "total_variation_rate",
+    "unregister_controller",
     "with_limits",
 ]

@@ -63,7 +63,8 @@ def controller_nlsys(
     ------
     ConfigError
         When the controller has no continuous form (a fractional order alpha < 1: the
-        fractional memory is not a finite set of ODE states; use :func:`telecrane.simulate`).
+        fractional memory is not a finite set of ODE states; use
+        :func:`telecrane.simulation.simulate`).
     """
     control = _import_control()
     form = ctrl.continuous_form(model, ref, x0)

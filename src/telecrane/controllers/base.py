@@ -1,42 +1,51 @@
 """Shared interface and validation helpers of the controllers.
 
-Every controller of :mod:`telecrane.controllers` follows one contract (``docs/architecture.md``):
+Every controller of :mod:`telecrane.controllers` derives from the abstract :class:`Controller`
+and follows one contract (``docs/controllers.md``, ``docs/architecture.md``):
 
-``state = ctrl.init(model, ref, x0, Ts, n_steps)``
-    Build the controller's explicit state for a run with ``n_steps`` control samples of period
-    ``Ts`` (s) towards the target ``ref`` (5,), starting from ``x0`` (10,), using the *nominal*
+``cc = ctrl.compile(model, ref, x0, Ts, n_steps)``
+    The one source of the law: a :class:`CompiledController` whose
+    ``cc.step_fn(cc.params, cc.state, k, t, x, u_out, info_out)`` is an ``@numba.njit`` kernel
+    that writes ``u_out`` (3,) and ``info_out`` (6,) and mutates ``cc.state`` in place (copy it
+    with ``cc.copy()`` to restart a run from a sample). A run has ``n_steps`` control samples of
+    period ``Ts`` (s) towards the target ``ref`` (5,), from ``x0`` (10,), with the *nominal*
     :class:`telecrane.crane.CraneModel` ``model``.
-``state, u, info = ctrl.step(state, k, t, x)``
-    The readable NumPy reference path. Pure: the input state is never modified. ``k`` is the
+``state = ctrl.init(model, ref, x0, Ts, n_steps)``, ``state, u, info = ctrl.step(state, k, t, x)``
+    The NumPy-engine path. ``init`` is ``compile``; ``step`` is pure (the input state is never
+    modified): it copies the state and runs the same kernel (:func:`kernel_step`). ``k`` is the
     sample index (``t = k Ts``) and must follow the previous one (the fractional histories take
     one sample per call); ``u = [Mh, Fl, Fe]`` (N m, N, N); ``info`` has the layout
     :data:`INFO_FIELDS`.
-``cc = ctrl.compile(model, ref, x0, Ts, n_steps)``
-    A :class:`CompiledController`: ``cc.step_fn(cc.params, cc.state, k, t, x, u_out, info_out)``
-    is an ``@numba.njit`` function that writes ``u_out`` (3,) and ``info_out`` (6,) and mutates
-    ``cc.state`` in place (copy it with ``cc.state.copy()`` to restart a run from a sample).
 ``form = ctrl.continuous_form(model, ref, x0)``
     For the simulator's continuous mode (integer order only): ``u = form.u_fn(t, x, z)``,
-    ``dz = form.dz_fn(t, x, z)``, the controller's internal states ``z`` integrated with the plant.
+    ``dz = form.dz_fn(t, x, z)``, the controller's internal states ``z`` integrated with the
+    plant; evaluated by a compiled kernel that shares the sampled step's pieces
+    (:func:`kernel_form`).
 
-The sign function used everywhere is :func:`numpy.sign` (``sgn 0 = 0``) unless a smooth
+The sign function used everywhere is ``sgn 0 = 0`` (as :func:`numpy.sign`) unless a smooth
 switching function is selected (:mod:`telecrane.controllers.switching`).
 """
 
 from __future__ import annotations
 
+import abc
 import dataclasses
 import math
 from collections.abc import Callable
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from telecrane.crane.model import check_rope_length
 from telecrane.errors import ConfigError, ModelError
 from telecrane.validation import is_number, short
 
+if TYPE_CHECKING:
+    from telecrane.crane.model import CraneModel
 
-def _numbers_only(cls: str, name: str, value: Any, what: str) -> None:
+
+def _numbers_only(cls: str, name: str, value: object, what: str) -> None:
     """Refuse strings and booleans where numbers belong (no silent coercion)."""
     flat = value.ravel().tolist() if isinstance(value, np.ndarray) else None
     if flat is None:
@@ -115,20 +124,13 @@ def _copy_tuple(obj: Any) -> Any:
     return obj
 
 
-class StateMixin:
-    """``.copy()`` for NamedTuple states: arrays (also nested) are copied, contexts shared."""
-
-    def copy(self):  # type: ignore[no-untyped-def]
-        return _copy_tuple(self)
-
-
 # ---------------------------------------------------------------------------------------------
 # validation helpers (used by the config dataclasses' __post_init__)
 # ---------------------------------------------------------------------------------------------
 
 
 def as_vector(
-    cls: str, name: str, value: Any, n: int, *, positive: bool = False, nonnegative: bool = False
+    cls: str, name: str, value: object, n: int, *, positive: bool = False, nonnegative: bool = False
 ) -> tuple[float, ...]:
     """Return ``value`` as a tuple of ``n`` finite floats or raise :class:`ConfigError`.
 
@@ -166,7 +168,7 @@ def as_vector(
 
 
 def as_matrix(
-    cls: str, name: str, value: Any, shape: tuple[int, int], *, nonnegative: bool = False
+    cls: str, name: str, value: object, shape: tuple[int, int], *, nonnegative: bool = False
 ) -> tuple[tuple[float, ...], ...]:
     """Return ``value`` as a nested tuple of the given shape or raise :class:`ConfigError`."""
     _numbers_only(cls, name, value, f"a {shape[0]}x{shape[1]} matrix")
@@ -187,7 +189,7 @@ def as_matrix(
     return tuple(tuple(float(v) for v in row) for row in arr)
 
 
-def check_alpha(cls: str, alpha: Any) -> float:
+def check_alpha(cls: str, alpha: object) -> float:
     """Validate the fractional order ``0 < alpha <= 1`` (a number: no string, no boolean)."""
     if not is_number(alpha):
         raise ConfigError(
@@ -203,21 +205,21 @@ def check_alpha(cls: str, alpha: Any) -> float:
     return a
 
 
-def check_choice(cls: str, name: str, value: Any, choices: tuple[str, ...]) -> str:
+def check_choice(cls: str, name: str, value: object, choices: tuple[str, ...]) -> str:
     """Validate a string option against its valid values."""
     if not isinstance(value, str) or value not in choices:
         raise ConfigError(f"{cls}.{name}: expected one of {list(choices)}, got {value!r}.")
     return value
 
 
-def check_bool(cls: str, name: str, value: Any) -> bool:
+def check_bool(cls: str, name: str, value: object) -> bool:
     """Validate a boolean flag (``numpy.bool_`` accepted)."""
     if not isinstance(value, bool | np.bool_):
         raise ConfigError(f"{cls}.{name}: expected True or False, got {value!r}.")
     return bool(value)
 
 
-def check_positive_float(cls: str, name: str, value: Any) -> float:
+def check_positive_float(cls: str, name: str, value: object) -> float:
     """Validate a finite float > 0 (a number: no string, no boolean)."""
     if not is_number(value):
         raise ConfigError(f"{cls}.{name}: expected a positive float, got {short(value)}.")
@@ -227,26 +229,26 @@ def check_positive_float(cls: str, name: str, value: Any) -> float:
     return v
 
 
-def set_field(obj: Any, name: str, value: Any) -> None:
+def set_field(obj: object, name: str, value: object) -> None:
     """Assign a normalised value to a frozen dataclass field (inside ``__post_init__``)."""
     object.__setattr__(obj, name, value)
 
 
-def validate_run(ref: Any, x0: Any, Ts: Any = None, n_steps: Any = None) -> tuple:
+def validate_run(ref: ArrayLike, x0: ArrayLike, Ts: object = None, n_steps: object = None) -> tuple:
     """Validate the arguments of ``init`` / ``compile`` and return them as arrays/numbers."""
     ref_a = np.asarray(ref, dtype=float)
     if ref_a.shape != (5,) or not np.all(np.isfinite(ref_a)):
         raise ConfigError(
             f"ref: expected 5 finite target values [phi, psi, q, s, theta] (rad, rad, m, m, "
-            f"rad), got {ref!r}; use telecrane.crane.scenario.target(params)."
+            f"rad), got {ref!r}; use telecrane.crane.operating_point.target(params)."
         )
     x0_a = np.asarray(x0, dtype=float)
     if x0_a.shape != (10,) or not np.all(np.isfinite(x0_a)):
         raise ConfigError(
             f"x0: expected 10 finite state values [q (5), dq (5)], got shape {x0_a.shape}; "
-            f"use telecrane.crane.scenario.initial_state(params)."
+            f"use telecrane.crane.operating_point.initial_state(params)."
         )
-    out: list[Any] = [ref_a, x0_a]
+    out: list[np.ndarray | float | int] = [ref_a, x0_a]
     if Ts is not None:
         try:
             ts = float(Ts)
@@ -265,7 +267,7 @@ def validate_run(ref: Any, x0: Any, Ts: Any = None, n_steps: Any = None) -> tupl
     return tuple(out)
 
 
-def check_model(model: Any, role: str = "model") -> Any:
+def check_model(model: object, role: str = "model") -> CraneModel:
     """The controllers need a :class:`telecrane.crane.CraneModel` (``reduced`` and ``packed``)."""
     if not (hasattr(model, "reduced") and hasattr(model, "packed")):
         raise ConfigError(
@@ -275,7 +277,7 @@ def check_model(model: Any, role: str = "model") -> Any:
     return model
 
 
-def validate_x(x: Any) -> np.ndarray:
+def validate_x(x: ArrayLike) -> np.ndarray:
     """Validate a plant state given to ``step``."""
     xa = np.asarray(x, dtype=float)
     if xa.shape != (10,):
@@ -286,10 +288,11 @@ def validate_x(x: Any) -> np.ndarray:
             f"x: expected a finite plant state, got non-finite entries at indices {bad} "
             f"({xa.tolist()}); a controller cannot act on a diverged state."
         )
+    check_rope_length(float(xa[3]), "x[:5]")  # the nominal model is singular at s = 0
     return xa
 
 
-def check_k(expected: int, k: Any) -> None:
+def check_k(expected: int, k: object) -> None:
     """The fractional histories take one sample per call: ``k`` must be the next index."""
     if int(k) != expected:
         raise ConfigError(
@@ -309,22 +312,51 @@ def config_to_dict(cfg: Any) -> dict[str, Any]:
     return d
 
 
-def rho_times(rho: np.ndarray, eu: np.ndarray) -> np.ndarray:
-    """``rho @ eu`` with the 3x2 rho of Table 2 (spec item 15)."""
-    return rho @ eu
+def _sample_index(state: object) -> int | None:
+    """The next sample index ``k`` of a compiled state (through wrappers' ``inner``), or None."""
+    while state is not None and not hasattr(state, "k"):
+        state = getattr(state, "inner", None)
+    if state is None:
+        return None
+    return int(np.asarray(state.k).ravel()[0])
 
 
-class Controller:
-    """Base class: a controller is its (frozen) configuration plus the methods of the contract.
+def kernel_step(
+    cc: CompiledController, k: int, t: float, x: ArrayLike
+) -> tuple[CompiledController, np.ndarray, np.ndarray]:
+    """One sample of a compiled controller without touching ``cc``: copy it, run its kernel.
 
-    Subclasses set ``config_class`` and implement ``init``, ``step``, ``compile`` and (where it
-    exists) ``continuous_form``; see the module docstring for their signatures.
+    The NumPy-engine ``step`` of every controller of this package: the law is written once, in
+    the compiled ``step_fn`` (the pattern of :meth:`telecrane.fractional.Stream.step`).
+    Returns ``(new compiled controller, u (3,), info (6,))``.
+    """
+    expected = _sample_index(cc.state)
+    if expected is not None:
+        check_k(expected, k)
+    xa = np.ascontiguousarray(validate_x(x))
+    new = cc.copy()
+    u = np.zeros(3)
+    info = np.zeros(6)
+    new.step_fn(new.params, new.state, int(k), float(t), xa, u, info)
+    return new, u, info
+
+
+class Controller(abc.ABC):
+    """Abstract base class: a controller is its (frozen) configuration plus the contract.
+
+    A subclass sets ``config_class`` (a frozen dataclass whose class attribute ``name`` is the
+    registry name) and ``name``, and implements :meth:`compile`. The NumPy-engine methods
+    :meth:`init` and :meth:`step` are provided: they run the compiled kernel on a copy of the
+    state, so each law is written once. :meth:`continuous_form` exists for the laws that have
+    an integer-order continuous-time form (the default raises). See the module docstring for
+    the signatures, and ``docs/controllers.md`` for a user-defined controller registered with
+    :func:`telecrane.controllers.register_controller`.
     """
 
     config_class: type = object
     name: str = ""
 
-    def __init__(self, config: Any = None) -> None:
+    def __init__(self, config: object | None = None) -> None:
         if config is None:
             config = self.config_class()
         if not isinstance(config, self.config_class):
@@ -337,17 +369,75 @@ class Controller:
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.config!r})"
 
-    def with_config(self, **changes: Any) -> Controller:
+    def with_config(self, **changes: object) -> Controller:
         """A controller of the same kind with some config fields replaced."""
         return type(self)(dataclasses.replace(self.config, **changes))
 
-    def continuous_form(self, model: Any, ref: Any, x0: Any) -> ContinuousForm:
+    @abc.abstractmethod
+    def compile(
+        self, model: CraneModel, ref: ArrayLike, x0: ArrayLike, Ts: float, n_steps: int
+    ) -> CompiledController:
+        """The :class:`CompiledController` of a run of ``n_steps`` samples of period ``Ts``."""
+
+    def init(
+        self, model: CraneModel, ref: ArrayLike, x0: ArrayLike, Ts: float, n_steps: int
+    ) -> CompiledController:
+        """Initial state of the NumPy path: the compiled controller (:meth:`compile`)."""
+        return self.compile(model, ref, x0, Ts, n_steps)
+
+    def step(
+        self, state: CompiledController, k: int, t: float, x: ArrayLike
+    ) -> tuple[CompiledController, np.ndarray, np.ndarray]:
+        """Advance one sample: ``(new_state, u (3,), info (6,))``; the input state is unchanged
+        (:func:`kernel_step`)."""
+        return kernel_step(state, k, t, x)
+
+    def continuous_form(self, model: CraneModel, ref: ArrayLike, x0: ArrayLike) -> ContinuousForm:
+        """The law as a continuous-time system (integer order only); none by default."""
         raise ConfigError(f"{type(self).__name__} has no continuous form.")
 
-    def to_nlsys(self, model: Any, ref: Any, x0: Any, name: str = "controller", **kwargs: Any):
+    def to_nlsys(
+        self,
+        model: CraneModel,
+        ref: ArrayLike,
+        x0: ArrayLike,
+        name: str = "controller",
+        **kwargs: Any,
+    ) -> Any:
         """The integer-order law as a ``control.NonlinearIOSystem`` (inputs: the plant states,
         outputs: ``Mh, Fl, Fe``); see :func:`telecrane.pycontrol.closed_loop` for the loop
         with the plant. Raises ConfigError where :meth:`continuous_form` does (alpha < 1)."""
         from telecrane.controllers._nlsys import controller_nlsys
 
         return controller_nlsys(self, model, ref, x0, name=name, **kwargs)
+
+
+def kernel_form(
+    kernel: Callable[..., None],
+    cc: CompiledController,
+    z0: np.ndarray,
+) -> ContinuousForm:
+    """A :class:`ContinuousForm` whose ``u_fn`` and ``dz_fn`` evaluate one compiled kernel.
+
+    ``kernel(params, state, t, x, z, u_out, dz_out)`` writes the input and the internal
+    states' derivative at ``(t, x, z)``; ``cc`` supplies its parameters and scratch state
+    (the same NamedTuples as the sampled step, so the continuous and sampled forms share
+    every line of the law).
+    """
+    nz = int(z0.size)
+
+    def _eval(t: float, x: ArrayLike, z: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        xa = np.ascontiguousarray(validate_x(x))
+        za = np.ascontiguousarray(z, dtype=float).reshape(nz)
+        u = np.zeros(3)
+        dz = np.zeros(nz)
+        kernel(cc.params, cc.state, float(t), xa, za, u, dz)
+        return u, dz
+
+    def u_fn(t: float, x: np.ndarray, z: np.ndarray) -> np.ndarray:
+        return _eval(t, x, z)[0]
+
+    def dz_fn(t: float, x: np.ndarray, z: np.ndarray) -> np.ndarray:
+        return _eval(t, x, z)[1]
+
+    return ContinuousForm(np.array(z0, dtype=float), u_fn, dz_fn)

@@ -9,23 +9,29 @@ controllers ignore both. :class:`ActuatorLimits` describes them and :func:`with_
 (rate limit first, then saturation; at k = 0 there is no previous output, so only the
 saturation applies unless ``u_init`` is given). ``u_raw`` is the wrapped controller's output;
 the wrapped controller is not told about the limitation (no anti-windup), and its ``info``
-passes through unchanged. Both the NumPy path and the compiled path exist.
+passes through unchanged. One source: the NumPy path runs the compiled limited step.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numba
 import numpy as np
+from numpy.typing import ArrayLike
 
-from telecrane.controllers.base import CompiledController, ContinuousForm, _copy_tuple
+from telecrane.controllers.base import CompiledController, ContinuousForm, Controller, _copy_tuple
 from telecrane.errors import ConfigError
 
+if TYPE_CHECKING:
+    from telecrane.crane.model import CraneModel
 
-def _opt3(cls: str, name: str, value: Any, *, positive: bool) -> tuple[float, float, float] | None:
+
+def _opt3(
+    cls: str, name: str, value: object, *, positive: bool
+) -> tuple[float, float, float] | None:
     if value is None:
         return None
     arr = np.asarray(value, dtype=float)
@@ -50,13 +56,13 @@ class ActuatorLimits:
     >>> lim = ActuatorLimits(u_max=(2e5, 1e6, 1e5), du_max=(1e6, 5e6, 1e6))
     """
 
-    u_max: Any = None
+    u_max: float | tuple[float, ...] | None = None
     """Upper bounds of [Mh, Fl, Fe] (N m, N, N); None or inf = unbounded."""
-    du_max: Any = None
+    du_max: float | tuple[float, ...] | None = None
     """Rate limits |du/dt| of [Mh, Fl, Fe] (N m/s, N/s, N/s), > 0; None = no rate limit."""
-    u_min: Any = None
+    u_min: float | tuple[float, ...] | None = None
     """Lower bounds (N m, N, N); None = -u_max (symmetric)."""
-    u_init: Any = None
+    u_init: float | tuple[float, ...] | None = None
     """Output before the first sample, for the rate limit at k = 0; None = no limit at k = 0."""
 
     def __post_init__(self) -> None:
@@ -78,38 +84,37 @@ class ActuatorLimits:
         lo = -hi if self.u_min is None else np.array(self.u_min)
         return lo, hi
 
-    def apply(self, u_raw: Any, u_prev: Any, Ts: float) -> np.ndarray:
-        """Limit one sample (NumPy reference): ``u_prev = None`` means no previous output."""
-        u = np.asarray(u_raw, dtype=float).copy()
-        if self.du_max is not None and u_prev is not None:
-            d = np.array(self.du_max) * Ts
-            u = np.clip(u, np.asarray(u_prev) - d, np.asarray(u_prev) + d)
-        lo, hi = self.bounds
-        return np.clip(u, lo, hi)
+    def rate_steps(self, Ts: float) -> np.ndarray:
+        """``du_max * Ts`` (3,): the largest change per sample; inf where unlimited."""
+        if self.du_max is None:
+            return np.full(3, np.inf)
+        return np.array(self.du_max) * float(Ts)
 
-    def wrap(self, controller: Any) -> LimitedController:
+    def apply(self, u_raw: ArrayLike, u_prev: ArrayLike | None, Ts: float) -> np.ndarray:
+        """Limit one sample: ``u_prev = None`` means no previous output.
+
+        Runs :func:`apply_limits_nb`, the kernel of the compiled path.
+        """
+        lo, hi = self.bounds
+        params = LimitedParams(None, lo, hi, self.rate_steps(Ts))
+        has = np.array([0 if u_prev is None else 1], dtype=np.int64)
+        prev = np.zeros(3) if u_prev is None else np.array(u_prev, dtype=float)
+        u = np.array(u_raw, dtype=float)
+        apply_limits_nb(params, LimitedCompiledState(None, prev, has), u)
+        return u
+
+    def wrap(self, controller: Controller) -> LimitedController:
         """Return ``controller`` with these limits applied to its output."""
         return LimitedController(controller, self)
 
 
-def with_limits(controller: Any, limits: ActuatorLimits | None) -> Any:
+def with_limits(controller: Controller, limits: ActuatorLimits | None) -> Controller:
     """``controller`` wrapped by ``limits`` (returned unchanged when ``limits`` is None)."""
     if limits is None:
         return controller
     if not isinstance(limits, ActuatorLimits):
         raise ConfigError(f"with_limits: expected ActuatorLimits or None, got {limits!r}.")
     return LimitedController(controller, limits)
-
-
-class LimitedState(NamedTuple):
-    """State of a limited controller (NumPy path)."""
-
-    inner: Any
-    u_prev: np.ndarray  # (3,) last applied output (u_init or NaN before the first sample)
-    Ts: float
-
-    def copy(self) -> LimitedState:
-        return LimitedState(self.inner.copy(), self.u_prev.copy(), self.Ts)
 
 
 class LimitedParams(NamedTuple):
@@ -132,10 +137,14 @@ class LimitedCompiledState(NamedTuple):
         return _copy_tuple(self)
 
 
-class LimitedController:
-    """A controller whose output is limited by :class:`ActuatorLimits` (same contract)."""
+class LimitedController(Controller):
+    """A controller whose output is limited by :class:`ActuatorLimits` (same contract).
 
-    def __init__(self, controller: Any, limits: ActuatorLimits) -> None:
+    ``init``/``step`` (NumPy engine) run the compiled limited step on a copy of the state
+    (:class:`Controller`), so the limits, like the laws, are written once.
+    """
+
+    def __init__(self, controller: Controller, limits: ActuatorLimits) -> None:
         if isinstance(controller, LimitedController):
             raise ConfigError("LimitedController: the controller is already limited.")
         self.controller = controller
@@ -146,31 +155,18 @@ class LimitedController:
     def __repr__(self) -> str:
         return f"LimitedController({self.controller!r}, {self.limits!r})"
 
-    def _u0(self) -> np.ndarray:
-        return np.full(3, np.nan) if self.limits.u_init is None else np.array(self.limits.u_init)
+    def with_config(self, **changes: object) -> LimitedController:
+        """The same limits around the wrapped controller with some config fields replaced."""
+        return LimitedController(self.controller.with_config(**changes), self.limits)
 
-    def init(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int) -> LimitedState:
-        """The wrapped controller's initial state plus the previous output (``u_init``)."""
-        return LimitedState(self.controller.init(model, ref, x0, Ts, n_steps), self._u0(), Ts)
-
-    def step(self, state: LimitedState, k: int, t: float, x: Any):
-        """The wrapped step, then the limits; ``info`` is the wrapped controller's. Pure."""
-        inner, u_raw, info = self.controller.step(state.inner, k, t, x)
-        prev = None if np.any(np.isnan(state.u_prev)) else state.u_prev
-        u = self.limits.apply(u_raw, prev, state.Ts)
-        return LimitedState(inner, u.copy(), state.Ts), u, info
-
-    def compile(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int):
+    def compile(
+        self, model: CraneModel, ref: ArrayLike, x0: ArrayLike, Ts: float, n_steps: int
+    ) -> CompiledController:
         """The wrapped compiled step followed by :func:`apply_limits_nb`."""
         cc = self.controller.compile(model, ref, x0, Ts, n_steps)
         lo, hi = self.limits.bounds
-        du = (
-            np.full(3, np.inf)
-            if self.limits.du_max is None
-            else np.array(self.limits.du_max) * float(Ts)
-        )
-        params = LimitedParams(cc.params, lo, hi, du)
-        u0 = self._u0()
+        params = LimitedParams(cc.params, lo, hi, self.limits.rate_steps(Ts))
+        u0 = np.full(3, np.nan) if self.limits.u_init is None else np.array(self.limits.u_init)
         has = np.array([0 if np.any(np.isnan(u0)) else 1], dtype=np.int64)
         state = LimitedCompiledState(cc.state, np.nan_to_num(u0), has)
         return CompiledController(limited_step_for(cc.step_fn), params, state)

@@ -15,15 +15,15 @@ sliding law of the paper unchanged (eqs. (25), (43): the same compiled kernel
     Theta_k  = Proj[ Theta_{k-1} - Ts Gamma g_k eps_k^T - Ts sigma (Theta_{k-1} - Theta_0) ]
     dhat_k   = Theta_k^T g_k                              acceleration mismatch (rad/s^2, m/s^2)
     Lhat_k   = Meq(q_k) dhat_k                            (N m, N m, N)   eq. (46), rescaled
-    Ua_k     = Jua^-1 [ L_nom + Lhat_k - Meq w_k ]        (43) + spec item 18, unchanged
+    Ua_k     = Jua^-1 [ L_nom + Lhat_k - Meq w_k ]        (43) + docs/model.md#item-18, unchanged
 
 Why it works (``docs/controllers.md``, section "nfoc-robust"): the true reduced dynamics are
 ``Meq qa_ddot = Jua Ua - L_nom - H`` with the lumped mismatch ``H`` (parameter error, wind,
-faults; Meq itself carries no payload mass, spec 1.3). Under the law, ``qa_ddot = -w + dhat -
-d`` with ``d = Meq^-1 H``: the commanded acceleration ``-w`` is known exactly, so the measured
-rates reveal ``d`` directly. With ``L1 = 2 omega`` and ``Gamma = omega^2`` per channel the
-bias-node error obeys ``eps'' + 2 omega eps' + omega^2 eps = -d'``: ``dhat`` follows ``d``
-with bandwidth ``omega`` whatever ``lam`` and ``alpha`` are, and at constant ``d`` it
+faults; Meq itself carries no payload mass, docs/model.md section 3). Under the law, ``qa_ddot =
+-w + dhat - d`` with ``d = Meq^-1 H``: the commanded acceleration ``-w`` is known exactly, so
+the measured rates reveal ``d`` directly. With ``L1 = 2 omega`` and ``Gamma = omega^2`` per
+channel the bias-node error obeys ``eps'' + 2 omega eps' + omega^2 eps = -d'``: ``dhat`` follows
+``d`` with bandwidth ``omega`` whatever ``lam`` and ``alpha`` are, and at constant ``d`` it
 converges exactly, so the fractional sliding loop sees no residual (its Mittag-Leffler tail is
 the nominal one). Lyapunov (continuous time, alpha = 1): ``V_o = eps^T eps / 2 + tr(Theta~^T
 Gamma^-1 Theta~) / 2`` gives ``V_o' = -L1 |eps|^2 <= 0`` for the gradient law above; the box
@@ -40,10 +40,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, ClassVar, NamedTuple
+from typing import ClassVar, NamedTuple
 
 import numba
 import numpy as np
+from numpy.typing import ArrayLike
 
 from telecrane.controllers.base import (
     CompiledController,
@@ -52,21 +53,29 @@ from telecrane.controllers.base import (
     as_vector,
     check_bool,
     check_choice,
-    check_k,
     check_model,
     set_field,
     validate_run,
-    validate_x,
 )
-from telecrane.controllers.nfoc import FOLawConfig, _n_max, _streams, fo_core_nb
-from telecrane.controllers.switching import switching_code
+from telecrane.controllers.fo_law import (
+    FLAG_USE_ESTIMATOR,
+    FLAG_USE_MODEL,
+    FOLawConfig,
+    OuterOperator,
+    _n_max,
+    _streams,
+    fo_core_nb,
+    fo_flags,
+)
+from telecrane.crane.model import CraneModel
 from telecrane.errors import ConfigError
+from telecrane.fractional import Stream, StreamParams, StreamState
 
 #: Largest number of RBF nodes (bias included) a configuration may ask for.
 MAX_NODES: int = 64
 
 
-def _grid(cls: str, value: Any) -> tuple[int, int]:
+def _grid(cls: str, value: object) -> tuple[int, int]:
     if (
         not isinstance(value, list | tuple)
         or len(value) != 2
@@ -83,7 +92,7 @@ def _grid(cls: str, value: Any) -> tuple[int, int]:
     return n_psi, n_q
 
 
-def _envelope(cls: str, value: Any) -> tuple[tuple[float, float], tuple[float, float]] | None:
+def _envelope(cls: str, value: object) -> tuple[tuple[float, float], tuple[float, float]] | None:
     if value is None:
         return None
     try:
@@ -117,11 +126,11 @@ class NFOCRobustConfig(FOLawConfig):
     the estimator, not for the mismatch itself (``telecrane.robust.switching_gains``)."""
     switching: str = "sat"
     """Switching function of ``eta sw(e)`` (Remark 1); a boundary layer by default."""
-    boundary: Any = None
+    boundary: float | tuple[float, ...] | None = None
     """Boundary width phi of the switching function (units of e; None: 0.01 on every
     channel, ``telecrane.controllers.switching.DEFAULT_BOUNDARY``)."""
     use_model: bool = True
-    """Add the nominal lumped term L_nom of (44) (spec item 18)."""
+    """Add the nominal lumped term L_nom of (44) (docs/model.md#item-18)."""
     use_estimator: bool = True
     """Use the estimate Lhat; False sets Lhat = 0 and runs no observer."""
     observer_bandwidth: tuple[float, ...] = (60.0, 60.0, 150.0)
@@ -144,7 +153,7 @@ class NFOCRobustConfig(FOLawConfig):
     """Rate scales of the linear nodes [rad/s, rad/s, m/s] (typical rates of the lift)."""
     rbf_gain: float = 1.0
     """Adaptation gain of the Gaussian nodes relative to the bias node (-)."""
-    envelope: Any = None
+    envelope: tuple[tuple[float, float], tuple[float, float]] | None = None
     """[[psi_lo, psi_hi], [q_lo, q_hi]] (rad, m) the inputs are normalised over; None = the
     span from x0 to the target widened by 25 % on each side."""
     theta_max: tuple[float, ...] = (50.0, 50.0, 50.0)
@@ -201,7 +210,9 @@ class NFOCRobustConfig(FOLawConfig):
         return int(self.bias) + 3 * int(self.rate_nodes) + self.rbf_grid[0] * self.rbf_grid[1]
 
 
-def robust_streams(cfg: NFOCRobustConfig, Ts: float, n_steps: int) -> tuple[Any, Any, bool]:
+def robust_streams(
+    cfg: NFOCRobustConfig, Ts: float, n_steps: int
+) -> tuple[Stream, OuterOperator, bool]:
     """The law's (D^alpha stream, outer operator, rates flag) for a run of ``n_steps``.
 
     With ``derivative_from="rates"`` at alpha < 1 the first stream is I^{1-alpha} of the
@@ -271,10 +282,10 @@ class NFOCRobustParams(NamedTuple):
     rho: np.ndarray  # (3, 2)
     eta: np.ndarray  # (3,)
     boundary: np.ndarray  # (3,)
-    flags: np.ndarray  # int64 [alpha_is_one, use_model, use_estimator, sw code, split, rates]
+    flags: np.ndarray  # int64 (N_FLAGS,), read as flags[FLAG_...] (telecrane.controllers.fo_law)
     inv_ts: float
-    da_p: Any
-    outer_p: Any
+    da_p: StreamParams
+    outer_p: StreamParams
     ts: float
     env_c: np.ndarray  # (2,) envelope centre (psi, q)
     env_h: np.ndarray  # (2,) envelope half-width
@@ -311,8 +322,8 @@ class NFOCRobustState(NamedTuple):
     dqa_prev: np.ndarray
     eps: np.ndarray
     wprev: np.ndarray
-    da_s: Any
-    outer_s: Any
+    da_s: StreamState
+    outer_s: StreamState
     outer_prev: np.ndarray
     work: np.ndarray
     g: np.ndarray
@@ -390,10 +401,10 @@ def nfoc_robust_step_nb(params, state, k, t, x, u_out, info_out) -> None:
     fo_core_nb(params, state, q, dq, f, da, e, v, w3, Meq, Lnom, Jua)
     for i in range(3):
         dhat[i] = 0.0
-    if params.flags[2] == 1:
+    if params.flags[FLAG_USE_ESTIMATOR] == 1:
         _basis_nb(params, q, dq, state.g)
         _estimate_nb(params, state, k, dq[:3], state.g, dhat)
-    use_model = params.flags[1] == 1
+    use_model = params.flags[FLAG_USE_MODEL] == 1
     for i in range(3):
         Lh = Meq[i, 0] * dhat[0] + Meq[i, 1] * dhat[1] + Meq[i, 2] * dhat[2]
         Li = Lh + Lnom[i] if use_model else Lh
@@ -422,7 +433,9 @@ class NFOCRobust(Controller):
     config_class = NFOCRobustConfig
     name = "nfoc-robust"
 
-    def compile(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int) -> CompiledController:
+    def compile(
+        self, model: CraneModel, ref: ArrayLike, x0: ArrayLike, Ts: float, n_steps: int
+    ) -> CompiledController:
         """Return the :class:`CompiledController` of a run of ``n_steps`` samples."""
         ref, x0, Ts, n_steps = validate_run(ref, x0, Ts, n_steps)
         check_model(model)
@@ -440,16 +453,12 @@ class NFOCRobust(Controller):
             rho=np.array(cfg.rho),
             eta=np.array(cfg.eta),
             boundary=bnd,
-            flags=np.array(
-                [
-                    cfg.alpha == 1.0,
-                    cfg.use_model,
-                    cfg.use_estimator,
-                    switching_code(cfg.switching),
-                    outer.split,
-                    rates,
-                ],
-                dtype=np.int64,
+            flags=fo_flags(
+                cfg,
+                outer.split,
+                use_model=cfg.use_model,
+                use_estimator=cfg.use_estimator,
+                rates=rates,
             ),
             inv_ts=1.0 / Ts,
             da_p=da.params,
@@ -480,17 +489,3 @@ class NFOCRobust(Controller):
             Meq=np.zeros((3, 3)),
         )
         return CompiledController(nfoc_robust_step_nb, params, state)
-
-    def init(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int) -> Any:
-        """Initial state for :meth:`step`: the compiled controller (params shared, state own)."""
-        return self.compile(model, ref, x0, Ts, n_steps)
-
-    def step(self, state: Any, k: int, t: float, x: Any) -> tuple[Any, np.ndarray, np.ndarray]:
-        """Advance one sample: ``(new_state, u (3,), info (6,))``; the input state is unchanged."""
-        check_k(int(state.state.k[0]), k)
-        x = validate_x(x)
-        new = state.copy()
-        u = np.zeros(3)
-        info = np.zeros(6)
-        new.step_fn(new.params, new.state, int(k), float(t), x, u, info)
-        return new, u, info

@@ -1,12 +1,12 @@
 """PID (59) as printed, and a stabilised PID of our own (not from the paper).
 
-``PID`` (name ``"pid"``), eq. (59) with Table 2 gains and spec item 23::
+``PID`` (name ``"pid"``), eq. (59) with Table 2 gains and docs/model.md#item-23::
 
     Ua = Jua^-1 [ L_nom - Meq (Kp ea + Kd dqa + Ki int_0^t eu dt) ]
 
 ``Ki`` is the 3x2 matrix of Table 2, so the integral acts on the *unactuated* errors only.
 Linearised at the target this closed loop is unstable (an eigenvalue with real part about
-+0.2, spec section 5): it is kept as printed and diverges.
++0.2, docs/model.md#item-23): it is kept as printed and diverges.
 
 ``StabilisedPID`` (name ``"pid-stabilised"``; ours): the same feedback-linearising structure
 ``Ua = Jua^-1 [L_nom + Meq nu]`` (so that ``qa_ddot = nu`` exactly for the nominal model), with
@@ -25,7 +25,8 @@ full plant, linearised independently).
 The sampled integrals are cumulative trapezoids including the current sample
 (``I_k = I_{k-1} + Ts (x_{k-1} + x_k) / 2``), the same rule as the fractional ``I^1`` stream.
 Neither PID has anti-windup (an :class:`~telecrane.controllers.limits.ActuatorLimits` wrapper
-saturates the output, not the integral).
+saturates the output, not the integral). One source: ``step`` (NumPy engine) and
+``continuous_form`` run the compiled pieces of :func:`pid_step_nb`.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from typing import Any, ClassVar, NamedTuple
 
 import numba
 import numpy as np
+from numpy.typing import ArrayLike
 
 from telecrane.controllers.base import (
     CompiledController,
@@ -43,15 +45,15 @@ from telecrane.controllers.base import (
     _copy_tuple,
     as_matrix,
     as_vector,
-    check_k,
     check_model,
     check_positive_float,
     config_to_dict,
+    kernel_form,
     set_field,
     validate_run,
-    validate_x,
 )
 from telecrane.crane.kernels import reduced_nb
+from telecrane.crane.model import CraneModel
 from telecrane.errors import ConfigError
 from telecrane.paper.setup import TABLE2
 
@@ -84,30 +86,6 @@ class PIDConfig:
         return config_to_dict(self)
 
 
-class PIDState(NamedTuple):
-    """State of the PIDs (NumPy path).
-
-    Attributes
-    ----------
-    ctx
-        Immutable context (model, target, gains); shared by copies.
-    k
-        Index of the next sample.
-    integral
-        The integral state (PID: int eu (2,); StabilisedPID: int ea (3,)).
-    prev
-        The integrated signal at the previous sample (for the trapezoid).
-    """
-
-    ctx: Any
-    k: int
-    integral: np.ndarray
-    prev: np.ndarray
-
-    def copy(self) -> PIDState:
-        return PIDState(self.ctx, self.k, self.integral.copy(), self.prev.copy())
-
-
 class PIDParams(NamedTuple):
     """Numba-compatible parameters of both compiled PIDs: ``nu = -Kx @ [ea, eu, dqa, dqu, I]``.
 
@@ -127,99 +105,49 @@ class PIDCompiledState(NamedTuple):
     k: np.ndarray  # int64 (1,)
     integral: np.ndarray  # (n_int,)
     prev: np.ndarray  # (n_int,)
-    work: np.ndarray  # (32,)
+    work: np.ndarray  # (40,)
     Meq: np.ndarray  # (3, 3)
 
     def copy(self) -> PIDCompiledState:
+        """Independent deep copy."""
         return _copy_tuple(self)
-
-
-class _PIDContext(NamedTuple):
-    model: Any
-    qd: np.ndarray
-    Kx: np.ndarray  # (3, 10 + n_int)
-    Ts: float
-    int_lo: int
-    n_int: int
-
-
-def _pid_u(ctx: _PIDContext, model: Any, x: np.ndarray, integral: np.ndarray) -> np.ndarray:
-    """``Ua = Jua^-1 [L_nom + Meq nu]`` with ``nu = -Kx [f, dq, I]``."""
-    q, dq = x[:5], x[5:]
-    red = model.reduced(q, dq)
-    xi = np.concatenate([q - ctx.qd, dq, integral])
-    nu = -ctx.Kx @ xi
-    Meq = np.asarray(red.Meq, dtype=float)
-    return (np.asarray(red.L_nom, dtype=float) + Meq @ nu) / np.asarray(red.Jua, dtype=float)
 
 
 class _PIDBase(Controller):
     """Shared machinery of the two PIDs (subclasses provide ``_gains``)."""
 
-    def _gains(self, model: Any, ref: np.ndarray) -> tuple[np.ndarray, int, int]:
+    def _gains(self, model: CraneModel, ref: np.ndarray) -> tuple[np.ndarray, int, int]:
         raise NotImplementedError
 
-    def _context(self, model: Any, ref: np.ndarray, Ts: float) -> _PIDContext:
-        Kx, int_lo, n_int = self._gains(model, ref)
-        return _PIDContext(model, np.array(ref), Kx, Ts, int_lo, n_int)
-
-    def init(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int) -> PIDState:
-        """Initial state: zero integral."""
-        ref, x0, Ts, n_steps = validate_run(ref, x0, Ts, n_steps)
-        check_model(model)
-        ctx = self._context(model, ref, Ts)
-        return PIDState(ctx, 0, np.zeros(ctx.n_int), np.zeros(ctx.n_int))
-
-    def step(self, state: PIDState, k: int, t: float, x: Any):
-        """Return ``(new_state, u (3,), info (6,) = [ea, 0, 0, 0])``; pure."""
-        ctx = state.ctx
-        check_k(state.k, k)
-        x = validate_x(x)
-        f = x[:5] - ctx.qd
-        sig = f[ctx.int_lo : ctx.int_lo + ctx.n_int]
-        if state.k == 0:
-            integral = np.zeros(ctx.n_int)
-        else:
-            integral = state.integral + 0.5 * ctx.Ts * (state.prev + sig)
-        u = _pid_u(ctx, ctx.model, x, integral)
-        info = np.concatenate([f[:3], np.zeros(3)])
-        return PIDState(ctx, state.k + 1, integral, sig.copy()), u, info
-
-    def compile(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int):
+    def compile(
+        self, model: CraneModel, ref: ArrayLike, x0: ArrayLike, Ts: float, n_steps: int
+    ) -> CompiledController:
         """Return a :class:`CompiledController` running :func:`pid_step_nb`."""
         ref, x0, Ts, n_steps = validate_run(ref, x0, Ts, n_steps)
         check_model(model)
-        ctx = self._context(model, ref, Ts)
+        Kx, int_lo, n_int = self._gains(model, ref)
         params = PIDParams(
             np.asarray(model.packed, dtype=np.float64),
-            ctx.qd.copy(),
-            ctx.Kx.copy(),
+            np.array(ref),
+            np.array(Kx),
             Ts,
-            ctx.int_lo,
+            int_lo,
         )
         state = PIDCompiledState(
             np.zeros(1, dtype=np.int64),
-            np.zeros(ctx.n_int),
-            np.zeros(ctx.n_int),
-            np.zeros(32),
+            np.zeros(n_int),
+            np.zeros(n_int),
+            np.zeros(40),
             np.zeros((3, 3)),
         )
         return CompiledController(pid_step_nb, params, state)
 
-    def continuous_form(self, model: Any, ref: Any, x0: Any) -> ContinuousForm:
-        """``z`` = the integral state (PID: int eu (2,); StabilisedPID: int ea (3,))."""
+    def continuous_form(self, model: CraneModel, ref: ArrayLike, x0: ArrayLike) -> ContinuousForm:
+        """``z`` = the integral state (PID: int eu (2,); StabilisedPID: int ea (3,));
+        :func:`pid_continuous_nb`."""
         ref, x0 = validate_run(ref, x0)
-        check_model(model)
-        ctx = self._context(model, ref, 1.0)
-
-        def u_fn(t: float, x: np.ndarray, z: np.ndarray) -> np.ndarray:
-            return _pid_u(ctx, model, validate_x(x), np.asarray(z, dtype=float))
-
-        def dz_fn(t: float, x: np.ndarray, z: np.ndarray) -> np.ndarray:
-            f = validate_x(x)[:5] - ctx.qd
-            return f[ctx.int_lo : ctx.int_lo + ctx.n_int].copy()
-
-        return ContinuousForm(np.zeros(ctx.n_int), u_fn, dz_fn)
+        cc = self.compile(model, ref, x0, 1.0, 1)
+        return kernel_form(pid_continuous_nb, cc, np.zeros(cc.state.integral.shape[0]))
 
 
 class PID(_PIDBase):
@@ -228,7 +156,7 @@ class PID(_PIDBase):
     config_class = PIDConfig
     name = "pid"
 
-    def _gains(self, model: Any, ref: np.ndarray) -> tuple[np.ndarray, int, int]:
+    def _gains(self, model: CraneModel, ref: np.ndarray) -> tuple[np.ndarray, int, int]:
         cfg = self.config
         Kx = np.zeros((3, 12))
         Kx[:, 0:3] = np.diag(cfg.Kp)
@@ -237,33 +165,28 @@ class PID(_PIDBase):
         return Kx, 3, 2
 
 
-@numba.njit(cache=True)
-def pid_step_nb(params, state, k, t, x, u_out, info_out) -> None:
-    """Compiled step of both PIDs (the twin of ``_PIDBase.step``)."""
-    if k != state.k[0]:
-        raise ValueError("pid_step_nb: sample index k does not follow the state's")
-    w = state.work
-    Lnom = w[0:3]
-    Jua = w[3:6]
-    nu = w[6:9]
-    xi = w[9:32]
-    Meq = state.Meq
-    q = x[:5]
-    dq = x[5:]
-    reduced_nb(params.p, q, dq, Meq, Lnom, Jua)
-    n_int = state.integral.shape[0]
-    lo = params.int_lo
+# offsets into the scratch vector ``work`` (40,): L_nom, Jua, nu (3 each), xi = [f, dq, I]
+# (23 slots: 10 plus the integrals) and the continuous form's info (6)
+_LN, _JU, _NU, _XI, _INFO = 0, 3, 6, 9, 32
+
+
+@numba.njit(cache=True, inline="always")
+def pid_errors_nb(params, q, dq, xi) -> None:
+    """``xi[:10] = [q - qd, dq]``: the errors and rates the gains act on."""
     for i in range(5):
         xi[i] = q[i] - params.qd[i]
         xi[5 + i] = dq[i]
-    for j in range(n_int):
-        sig = xi[lo + j]
-        if k == 0:
-            state.integral[j] = 0.0
-        else:
-            state.integral[j] += 0.5 * params.Ts * (state.prev[j] + sig)
-        state.prev[j] = sig
-        xi[10 + j] = state.integral[j]
+
+
+@numba.njit(cache=True, inline="always")
+def pid_input_nb(params, state, q, dq, xi, n_int, u_out, info_out) -> None:
+    """``Ua = Jua^-1 [L_nom + Meq nu]`` with ``nu = -Kx xi``, ``xi = [f, dq, I]`` (in place)."""
+    w = state.work
+    Lnom = w[_LN : _LN + 3]
+    Jua = w[_JU : _JU + 3]
+    nu = w[_NU : _NU + 3]
+    Meq = state.Meq
+    reduced_nb(params.p, q, dq, Meq, Lnom, Jua)
     Kx = params.Kx
     for i in range(3):
         acc = 0.0
@@ -274,7 +197,43 @@ def pid_step_nb(params, state, k, t, x, u_out, info_out) -> None:
         u_out[i] = (Lnom[i] + Meq[i, 0] * nu[0] + Meq[i, 1] * nu[1] + Meq[i, 2] * nu[2]) / Jua[i]
         info_out[i] = xi[i]
         info_out[3 + i] = 0.0
+
+
+@numba.njit(cache=True)
+def pid_step_nb(params, state, k, t, x, u_out, info_out) -> None:
+    """Both PIDs at sample k; the integral is the cumulative trapezoid (module docstring)."""
+    if k != state.k[0]:
+        raise ValueError("pid_step_nb: sample index k does not follow the state's")
+    xi = state.work[_XI:_INFO]
+    q = x[:5]
+    dq = x[5:]
+    pid_errors_nb(params, q, dq, xi)
+    n_int = state.integral.shape[0]
+    lo = params.int_lo
+    for j in range(n_int):
+        sig = xi[lo + j]
+        if k == 0:
+            state.integral[j] = 0.0
+        else:
+            state.integral[j] += 0.5 * params.Ts * (state.prev[j] + sig)
+        state.prev[j] = sig
+        xi[10 + j] = state.integral[j]
+    pid_input_nb(params, state, q, dq, xi, n_int, u_out, info_out)
     state.k[0] = k + 1
+
+
+@numba.njit(cache=True)
+def pid_continuous_nb(params, state, t, x, z, u_out, dz_out) -> None:
+    """Both PIDs in the continuous mode: ``I = z`` and ``dz = the integrated errors``."""
+    xi = state.work[_XI:_INFO]
+    q = x[:5]
+    dq = x[5:]
+    pid_errors_nb(params, q, dq, xi)
+    n_int = z.shape[0]
+    for j in range(n_int):
+        dz_out[j] = xi[params.int_lo + j]
+        xi[10 + j] = z[j]
+    pid_input_nb(params, state, q, dq, xi, n_int, u_out, state.work[_INFO : _INFO + 6])
 
 
 # =============================================================================================
@@ -320,7 +279,7 @@ class StabilisedPIDConfig:
         return config_to_dict(self)
 
 
-def _qu_ddot(model: Any, q: np.ndarray, dq: np.ndarray, nu: np.ndarray) -> np.ndarray:
+def _qu_ddot(model: CraneModel, q: np.ndarray, dq: np.ndarray, nu: np.ndarray) -> np.ndarray:
     """Unactuated accelerations when ``qa_ddot = nu`` (rows 4-5 of M qdd + h = Q, Q_u = 0)."""
     M = model.mass_matrix(q)
     b, G, F = model.terms(q, dq)
@@ -328,7 +287,9 @@ def _qu_ddot(model: Any, q: np.ndarray, dq: np.ndarray, nu: np.ndarray) -> np.nd
     return np.linalg.solve(M[3:, 3:], -(M[3:, :3] @ nu) - h[3:])
 
 
-def reduced_linearization(model: Any, ref: Any, eps: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+def reduced_linearization(
+    model: CraneModel, ref: ArrayLike, eps: float = 1e-6
+) -> tuple[np.ndarray, np.ndarray]:
     """Linearisation ``(A (13, 13), B (13, 3))`` of the feedback-linearised reduced dynamics.
 
     State ``xi = [ea (3), eu (2), dqa (3), dqu (2), int ea (3)]`` at the target ``ref`` with zero
@@ -369,7 +330,7 @@ class StabilisedPID(_PIDBase):
     config_class = StabilisedPIDConfig
     name = "pid-stabilised"
 
-    def gains(self, model: Any, ref: Any) -> np.ndarray:
+    def gains(self, model: CraneModel, ref: ArrayLike) -> np.ndarray:
         """The 3x13 gain ``K`` of ``nu = -K [ea, eu, dqa, dqu, int ea]`` (LQR at the target)."""
         import scipy.linalg
 
@@ -386,5 +347,5 @@ class StabilisedPID(_PIDBase):
             ) from exc
         return np.linalg.solve(R, B.T @ P)
 
-    def _gains(self, model: Any, ref: np.ndarray) -> tuple[np.ndarray, int, int]:
+    def _gains(self, model: CraneModel, ref: np.ndarray) -> tuple[np.ndarray, int, int]:
         return self.gains(model, ref), 0, 3

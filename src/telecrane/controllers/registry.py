@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import dataclasses
+import inspect
 from typing import Any
 
+from telecrane.controllers.base import Controller
 from telecrane.controllers.foc import FOC, FOCConfig
 from telecrane.controllers.nfoc import NFOC, NFOCConfig
 from telecrane.controllers.nfoc_robust import NFOCRobust, NFOCRobustConfig
@@ -12,7 +14,7 @@ from telecrane.controllers.pid import PID, PIDConfig, StabilisedPID, StabilisedP
 from telecrane.controllers.smc import SMC, SMCConfig
 from telecrane.errors import ConfigError
 
-_REGISTRY: dict[str, tuple[type, type]] = {
+_REGISTRY: dict[str, tuple[type[Controller], type]] = {
     "nfoc": (NFOC, NFOCConfig),
     "nfoc-robust": (NFOCRobust, NFOCRobustConfig),
     "foc": (FOC, FOCConfig),
@@ -33,9 +35,13 @@ def controller_names() -> tuple[str, ...]:
 def register_controller(name: str, controller_class: type, config_class: type) -> None:
     """Make a user-defined controller known by ``name`` everywhere a controller name is used.
 
-    ``controller_class`` follows the contract of :class:`telecrane.controllers.Controller`
-    (``compile`` at least; ``init``/``step`` for the NumPy engine) and ``config_class`` is its
-    frozen configuration dataclass with a class attribute ``name`` equal to ``name``.
+    ``controller_class`` derives from :class:`telecrane.controllers.Controller` and implements
+    ``compile`` (its kernel is then also the NumPy engine's ``step``; ``docs/controllers.md``
+    has a complete example); ``config_class`` is its frozen configuration dataclass with a
+    class attribute ``name`` equal to ``name``. No file of this package needs editing: after
+    the call, ``make_controller(name)``, ``paper_scenario(controller=name)`` and scenario files
+    with ``controller = "<name>"`` build it (in this process; worker processes of sweeps
+    import only the built-in controllers).
 
     Raises
     ------
@@ -52,15 +58,31 @@ def register_controller(name: str, controller_class: type, config_class: type) -
             f"register_controller({name!r}): config_class must be a dataclass whose class "
             f"attribute 'name' is {name!r}, got {config_class!r}."
         )
-    if not callable(getattr(controller_class, "compile", None)):
+    if not (isinstance(controller_class, type) and issubclass(controller_class, Controller)):
         raise ConfigError(
-            f"register_controller({name!r}): controller_class must implement compile(model, ref, "
-            f"x0, Ts, n_steps), got {controller_class!r}."
+            f"register_controller({name!r}): controller_class must derive from "
+            f"telecrane.controllers.Controller, got {controller_class!r}."
+        )
+    if inspect.isabstract(controller_class):
+        missing = sorted(getattr(controller_class, "__abstractmethods__", ()))
+        raise ConfigError(
+            f"register_controller({name!r}): {controller_class.__name__} does not implement "
+            f"{missing}; implement compile(model, ref, x0, Ts, n_steps) -> CompiledController."
         )
     _REGISTRY[name] = (controller_class, config_class)
 
 
-def _lookup(name: Any) -> tuple[type, type]:
+def unregister_controller(name: str) -> None:
+    """Forget a controller added with :func:`register_controller` (built-ins stay)."""
+    if name in CONTROLLERS or name not in _REGISTRY:
+        raise ConfigError(
+            f"unregister_controller: expected a name added with register_controller, got "
+            f"{name!r} (added: {[n for n in _REGISTRY if n not in CONTROLLERS]})."
+        )
+    del _REGISTRY[name]
+
+
+def _lookup(name: object) -> tuple[type[Controller], type]:
     if not isinstance(name, str) or name not in _REGISTRY:
         raise ConfigError(f"unknown controller {name!r}: expected one of {list(_REGISTRY)}.")
     return _REGISTRY[name]
@@ -81,7 +103,7 @@ def make_config(name: str, **overrides: Any) -> Any:
     return cfg_cls(**overrides)
 
 
-def controller_from_config(config: Any) -> Any:
+def controller_from_config(config: object) -> Controller:
     """Build the controller that a config dataclass describes."""
     for ctrl_cls, cfg_cls in _REGISTRY.values():
         if type(config) is cfg_cls:
@@ -92,7 +114,7 @@ def controller_from_config(config: Any) -> Any:
     )
 
 
-def make_controller(name: str, **overrides: Any) -> Any:
+def make_controller(name: str, **overrides: Any) -> Controller:
     """Build controller ``name`` (one of :data:`CONTROLLERS`) with config ``overrides``.
 
     Examples

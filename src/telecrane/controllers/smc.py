@@ -1,14 +1,15 @@
 """Sliding-mode controller (60)-(61), extended to all five motions as in the paper.
 
-With ``ea = qa - qad``, ``eu = qu - qud`` and constant targets (spec section 3, item 22)::
+With ``ea = qa - qad``, ``eu = qu - qud`` and constant targets (docs/model.md#item-22)::
 
     s   = dqa + lam ea + rho eu                                             (61)
     Ueq = Jua^-1 [ L_nom - Meq (2 lam dqa + lam^2 ea + rho dqu + lam rho eu) ]  (s_dot + lam s = 0)
     Ua  = Ueq - K sw(s)          (working sign; ``sign="+"`` gives the printed Ua = Ueq + K sw(s))
 
-``K = diag(K)`` acts directly on ``Ua`` (N m, N, N); ``sw`` is the switching function of
-Remark 1 (``sgn`` by default). The printed ``+K`` sign is destabilising (spec item 22): it is
-kept as an option so the paper's literal reading can be run.
+``K = diag(K)`` acts directly on ``Ua`` (N m, N, N); ``sw`` is the switching function of Remark
+1 (``sgn`` by default). The printed ``+K`` sign is destabilising (docs/model.md#item-22): it is
+kept as an option so the paper's literal reading can be run. One source: ``step`` (NumPy engine)
+and ``continuous_form`` run the compiled :func:`smc_step_nb`.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from typing import Any, ClassVar, NamedTuple
 
 import numba
 import numpy as np
+from numpy.typing import ArrayLike
 
 from telecrane.controllers.base import (
     CompiledController,
@@ -27,21 +29,20 @@ from telecrane.controllers.base import (
     as_matrix,
     as_vector,
     check_choice,
-    check_k,
     check_model,
     config_to_dict,
+    kernel_form,
     set_field,
     validate_run,
-    validate_x,
 )
 from telecrane.controllers.switching import (
     SWITCHING,
     resolve_boundary,
-    switch,
     switch_scalar_nb,
     switching_code,
 )
 from telecrane.crane.kernels import reduced_nb
+from telecrane.crane.model import CraneModel
 from telecrane.paper.setup import TABLE2
 
 
@@ -58,10 +59,11 @@ class SMCConfig:
     K: tuple[float, ...] = TABLE2["smc"]["K"]
     """K = diag(K): switching gains applied directly to Ua (N m, N, N)."""
     sign: str = "-"
-    """Sign of the switching term: "-" (working, spec item 22) or "+" (as printed in (60))."""
+    """Sign of the switching term: "-" (working, docs/model.md#item-22) or "+" (as printed in
+    (60))."""
     switching: str = "sign"
     """Switching function: one of "sign", "sat", "tanh", "sigmoid" (Remark 1)."""
-    boundary: Any = None
+    boundary: float | tuple[float, ...] | None = None
     """Boundary width phi of the smooth switching functions (units of s; None: default)."""
 
     def __post_init__(self) -> None:
@@ -78,24 +80,11 @@ class SMCConfig:
         return config_to_dict(self)
 
 
-class _SMCContext(NamedTuple):
-    cfg: SMCConfig
-    model: Any
-    qd: np.ndarray
-    lam: np.ndarray
-    rho: np.ndarray
-    K: np.ndarray
-    boundary: np.ndarray | None
+FLAG_SWITCHING: int = 0
+"""Index of the switching-function code in the SMC's compiled ``flags``."""
 
-
-class SMCState(NamedTuple):
-    """State of the SMC (NumPy path): it has no internal dynamics, only the sample index."""
-
-    ctx: _SMCContext
-    k: int
-
-    def copy(self) -> SMCState:
-        return SMCState(self.ctx, self.k)
+# offsets into the scratch vector ``work`` (16,): L_nom, Jua and the continuous form's info
+_LN, _JU, _INFO = 0, 3, 8
 
 
 class SMCParams(NamedTuple):
@@ -107,7 +96,7 @@ class SMCParams(NamedTuple):
     rho: np.ndarray
     K: np.ndarray  # (3,), with the sign folded in: u = Ueq - K sw(s)
     boundary: np.ndarray
-    flags: np.ndarray  # int64 [switching code]
+    flags: np.ndarray  # int64 (1,): flags[FLAG_SWITCHING]
 
 
 class SMCCompiledState(NamedTuple):
@@ -118,61 +107,29 @@ class SMCCompiledState(NamedTuple):
     Meq: np.ndarray  # (3, 3)
 
     def copy(self) -> SMCCompiledState:
+        """Independent deep copy."""
         return _copy_tuple(self)
 
 
-def _smc_law(ctx: _SMCContext, model: Any, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Return (u, s) of (60)-(61) at state x."""
-    q, dq = x[:5], x[5:]
-    red = model.reduced(q, dq)
-    f = q - ctx.qd
-    ea, eu = f[:3], f[3:]
-    rho_eu = ctx.rho @ eu
-    s = dq[:3] + ctx.lam * ea + rho_eu
-    bracket = 2.0 * ctx.lam * dq[:3] + ctx.lam**2 * ea + ctx.rho @ dq[3:] + ctx.lam * rho_eu
-    Meq = np.asarray(red.Meq, dtype=float)
-    ueq = (np.asarray(red.L_nom, dtype=float) - Meq @ bracket) / np.asarray(red.Jua, dtype=float)
-    sgn = -1.0 if ctx.cfg.sign == "-" else 1.0
-    u = ueq + sgn * ctx.K * switch(s, ctx.cfg.switching, ctx.boundary)
-    return u, s
-
-
 class SMC(Controller):
-    """Extended sliding-mode controller (60)-(61) with the working sign (spec item 22)."""
+    """Extended sliding-mode controller (60)-(61) with the working sign (docs/model.md#item-22).
+
+    The SMC is static: its state only counts samples. ``info = [s, 0, 0, 0]``.
+    """
 
     config_class = SMCConfig
     name = "smc"
 
-    def _context(self, model: Any, ref: np.ndarray) -> _SMCContext:
-        cfg = self.config
-        return _SMCContext(
-            cfg,
-            model,
-            np.array(ref),
-            np.array(cfg.lam),
-            np.array(cfg.rho),
-            np.array(cfg.K),
-            None if cfg.boundary is None else np.array(cfg.boundary),
-        )
-
-    def init(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int) -> SMCState:
-        """Initial state (the SMC is static; the state only counts samples)."""
-        ref, x0, Ts, n_steps = validate_run(ref, x0, Ts, n_steps)
-        check_model(model)
-        return SMCState(self._context(model, ref), 0)
-
-    def step(self, state: SMCState, k: int, t: float, x: Any):
-        """Return ``(new_state, u (3,), info (6,) = [s, 0, 0, 0])``; pure."""
-        check_k(state.k, k)
-        u, s = _smc_law(state.ctx, state.ctx.model, validate_x(x))
-        return SMCState(state.ctx, state.k + 1), u, np.concatenate([s, np.zeros(3)])
-
-    def compile(self, model: Any, ref: Any, x0: Any, Ts: float, n_steps: int):
+    def compile(
+        self, model: CraneModel, ref: ArrayLike, x0: ArrayLike, Ts: float, n_steps: int
+    ) -> CompiledController:
         """Return a :class:`CompiledController` running :func:`smc_step_nb`."""
         ref, x0, Ts, n_steps = validate_run(ref, x0, Ts, n_steps)
         check_model(model)
         cfg = self.config
         sgn = -1.0 if cfg.sign == "-" else 1.0
+        flags = np.zeros(1, dtype=np.int64)
+        flags[FLAG_SWITCHING] = switching_code(cfg.switching)
         params = SMCParams(
             p=np.asarray(model.packed, dtype=np.float64),
             qd=np.array(ref, dtype=np.float64),
@@ -180,33 +137,24 @@ class SMC(Controller):
             rho=np.array(cfg.rho),
             K=-sgn * np.array(cfg.K),
             boundary=np.ones(3) if cfg.boundary is None else np.array(cfg.boundary),
-            flags=np.array([switching_code(cfg.switching)], dtype=np.int64),
+            flags=flags,
         )
-        state = SMCCompiledState(np.zeros(1, dtype=np.int64), np.zeros(8), np.zeros((3, 3)))
+        state = SMCCompiledState(np.zeros(1, dtype=np.int64), np.zeros(16), np.zeros((3, 3)))
         return CompiledController(smc_step_nb, params, state)
 
-    def continuous_form(self, model: Any, ref: Any, x0: Any) -> ContinuousForm:
-        """The SMC as a static law: ``z`` is empty."""
+    def continuous_form(self, model: CraneModel, ref: ArrayLike, x0: ArrayLike) -> ContinuousForm:
+        """The SMC as a static law (:func:`smc_continuous_nb`): ``z`` is empty."""
         ref, x0 = validate_run(ref, x0)
-        check_model(model)
-        ctx = self._context(model, ref)
-
-        def u_fn(t: float, x: np.ndarray, z: np.ndarray) -> np.ndarray:
-            return _smc_law(ctx, model, validate_x(x))[0]
-
-        def dz_fn(t: float, x: np.ndarray, z: np.ndarray) -> np.ndarray:
-            return np.zeros(0)
-
-        return ContinuousForm(np.zeros(0), u_fn, dz_fn)
+        return kernel_form(smc_continuous_nb, self.compile(model, ref, x0, 1.0, 1), np.zeros(0))
 
 
 @numba.njit(cache=True)
 def smc_step_nb(params, state, k, t, x, u_out, info_out) -> None:
-    """Compiled SMC step (the twin of :meth:`SMC.step`)."""
+    """The law (60)-(61) at sample k: writes u and ``info = [s, 0, 0, 0]``."""
     if k != state.k[0]:
         raise ValueError("smc_step_nb: sample index k does not follow the state's")
-    Lnom = state.work[0:3]
-    Jua = state.work[3:6]
+    Lnom = state.work[_LN : _LN + 3]
+    Jua = state.work[_JU : _JU + 3]
     Meq = state.Meq
     q = x[:5]
     dq = x[5:]
@@ -239,6 +187,14 @@ def smc_step_nb(params, state, k, t, x, u_out, info_out) -> None:
             b2 = b
     for i in range(3):
         ueq = (Lnom[i] - (Meq[i, 0] * b0 + Meq[i, 1] * b1 + Meq[i, 2] * b2)) / Jua[i]
-        sw = switch_scalar_nb(params.flags[0], info_out[i], params.boundary[i])
+        sw = switch_scalar_nb(params.flags[FLAG_SWITCHING], info_out[i], params.boundary[i])
         u_out[i] = ueq - params.K[i] * sw
     state.k[0] = k + 1
+
+
+@numba.njit(cache=True)
+def smc_continuous_nb(params, state, t, x, z, u_out, dz_out) -> None:
+    """The SMC as a static law for the continuous mode: the sampled step itself at k = 0 (the
+    state only counts samples); ``z`` is empty."""
+    state.k[0] = 0
+    smc_step_nb(params, state, 0, t, x, u_out, state.work[_INFO : _INFO + 6])

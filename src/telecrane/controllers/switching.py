@@ -22,10 +22,9 @@ All four are odd, bounded by 1 in magnitude, and zero at s = 0.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numba
 import numpy as np
+from numpy.typing import ArrayLike
 
 from telecrane.errors import ConfigError
 
@@ -44,7 +43,7 @@ def switching_code(kind: str) -> int:
         raise ConfigError(f"switching: expected one of {list(SWITCHING)}, got {kind!r}.") from None
 
 
-def resolve_boundary(cls: str, kind: str, boundary: Any) -> tuple[float, float, float] | None:
+def resolve_boundary(cls: str, kind: str, boundary: object) -> tuple[float, float, float] | None:
     """Validate ``boundary`` for the switching function ``kind``.
 
     Returns None for ``sign`` (which has no boundary; giving one is an error so it is never
@@ -73,7 +72,7 @@ def resolve_boundary(cls: str, kind: str, boundary: Any) -> tuple[float, float, 
     return tuple(float(v) for v in arr)  # type: ignore[return-value]
 
 
-def switch(s: np.ndarray, kind: str = "sign", boundary: Any = None) -> np.ndarray:
+def switch(s: ArrayLike, kind: str = "sign", boundary: ArrayLike | None = None) -> np.ndarray:
     """Evaluate a switching function elementwise (NumPy reference).
 
     Parameters

@@ -13,8 +13,9 @@ import sys
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from telecrane.crane.geometry import crane_geometry
+from telecrane.crane.geometry import CraneGeometry, crane_geometry
 from telecrane.crane.params import CraneParams
 
 __all__ = ["draw_crane", "save_model_figure"]
@@ -38,7 +39,7 @@ def _v(x: float, y: float) -> np.ndarray:
 
 def draw_crane(
     params: CraneParams | None = None,
-    q: Any = None,
+    q: ArrayLike | None = None,
     ax: Any = None,
     annotate: bool = True,
     wind: bool = True,
@@ -56,7 +57,7 @@ def draw_crane(
     plt = _pyplot()
     p = params if params is not None else CraneParams()
     if q is None:
-        from telecrane.crane.scenario import initial_state
+        from telecrane.crane.operating_point import initial_state
 
         q = initial_state(p)[:5]
     q = np.asarray(q, dtype=float)
@@ -69,6 +70,39 @@ def draw_crane(
     _, psi, qq, s, th = q
     e_t = np.array([-math.sin(psi), math.cos(psi)])
 
+    _draw_parts(plt, ax, geo, e_t, s)
+    if annotate:
+        _annotate(ax, geo, e_t, psi, th)
+    if wind:
+        _draw_wind(ax, pts)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m] (horizontal, + outward)")
+    ax.set_ylabel("y [m] (up, from the pivot A)")
+    ax.set_title(
+        rf"LTF 1060 at $\psi$ = {math.degrees(psi):.0f} deg, q = {qq:.3f} m, "
+        rf"s = {s:.3f} m, $\theta$ = {math.degrees(th):.0f} deg"
+    )
+    ax.grid(alpha=0.25)
+    return fig, ax
+
+
+def save_model_figure(path: str) -> None:
+    """Write the figure of docs/model.md (x(0) with a 12 deg swing to show theta) to ``path``."""
+    plt = _pyplot()
+    from telecrane.crane.operating_point import initial_state
+
+    p = CraneParams()
+    q = initial_state(p)[:5]
+    q[4] = math.radians(12.0)
+    fig, _ = draw_crane(p, q)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _draw_parts(plt: Any, ax: Any, geo: CraneGeometry, e_t: np.ndarray, s: float) -> None:
+    """Turntable, boom sections, luffing cylinder, rope, payload, drum and centres of mass."""
+    pts = geo.points
     # turntable: a rigid frame carrying the pivot A, the cylinder base I and the drum
     frame = geo.frame
     ax.fill(frame[:, 0], frame[:, 1], color="0.92", ec="0.6", lw=0.8, zorder=0)
@@ -100,77 +134,59 @@ def draw_crane(
     for key in ("base_centre", "top_centre"):
         ax.plot(*pts[key], "o", mfc="w", mec="k", ms=7, zorder=6)
 
-    if annotate:
-        kw = {"fontsize": 11, "zorder": 7}
-        ax.annotate(r"$A$ (pivot)", pts["A"], xytext=(-1.2, 0.6), **kw)
-        ax.annotate(r"$I$", pts["I"], xytext=pts["I"] + _v(0.2, -0.4), **kw)
-        ax.annotate(r"$K$", pts["K"], xytext=pts["K"] + _v(0.2, -0.6), **kw)
-        mid = 0.5 * (pts["I"] + pts["K"])
-        ax.annotate(r"$l_l(\psi)$, $k_l$, $b_l$, $F_l$", mid, xytext=mid + _v(0.4, -0.6), **kw)
-        ax.text(*(pts["I"] + _v(-3.6, 0.5)), r"$\angle IAK = \gamma - \lambda + \psi$", **kw)
-        ax.text(*(0.5 * (pts["A"] + pts["I"]) + _v(-0.7, -0.5)), r"$n$", **kw)
-        ax.text(*(0.5 * pts["K"] + 0.4 * e_t - _v(0.6, 0)), r"$d$", **kw)
-        ax.annotate(
-            r"$m_b, J_b$ at $l_b/2$", pts["base_centre"],
-            xytext=pts["base_centre"] + 1.3 * e_t + _v(-2.5, 0.3), arrowprops={"arrowstyle": "-"},
-            **kw,
-        )  # fmt: skip
-        ax.annotate(
-            r"$m_t, J_t$ at $L_t = l_b/2 + q$", pts["top_centre"],
-            xytext=pts["top_centre"] + 1.4 * e_t + _v(-2.8, 0.4), arrowprops={"arrowstyle": "-"},
-            **kw,
-        )  # fmt: skip
-        ax.annotate(
-            r"tip: $L = (l_t + l_b)/2 + q$; $k_e$, $b_e$, $F_e$", pts["tip"],
-            xytext=pts["tip"] + _v(-3.0, 1.3), arrowprops={"arrowstyle": "-"}, **kw,
-        )  # fmt: skip
-        ax.annotate(r"$M$ ($k$ below the axis)", pts["P"], xytext=pts["P"] + _v(0.5, 0.2), **kw)
-        ax.annotate(
-            r"$s$ ($k_p$, $b_p$)", 0.5 * (pts["P"] + pts["payload"]),
-            xytext=0.5 * (pts["P"] + pts["payload"]) + _v(0.4, 0.0), **kw,
-        )  # fmt: skip
-        ax.annotate(r"$m_p$", pts["payload"], xytext=pts["payload"] + _v(0.5, -0.3), **kw)
-        ax.text(*(pts["P"] + _v(-0.9, -1.6)), r"$\theta$", **kw)
-        arc = np.linspace(-math.pi / 2, -math.pi / 2 + th, 20)
-        ax.plot(pts["P"][0] + 1.3 * np.cos(arc), pts["P"][1] + 1.3 * np.sin(arc), "k", lw=0.8)
-        arc = np.linspace(0.0, psi, 30)
-        ax.plot(3.0 * np.cos(arc), 3.0 * np.sin(arc), "k", lw=0.8)
-        ax.plot([0, 3.6], [0, 0], color="0.4", lw=0.8, ls="--")
-        ax.text(3.1, 0.5, r"$\psi$", **kw)
-        ax.annotate(
-            r"drum $J_h$, $R_h$, $\varphi$, $M_h$", drum, xytext=drum + _v(-0.9, -1.5), **kw
-        )
-    if wind:
-        for key, lab in (("base_centre", "w_B"), ("top_centre", "w_C"), ("payload", "w_p")):
-            start = pts[key] - np.array([2.2, 0.0])
-            ax.annotate(
-                "", pts[key] - _v(0.25, 0.0), xytext=start,
-                arrowprops={"arrowstyle": "->", "color": "#4a90d9", "lw": 1.5},
-            )  # fmt: skip
-            ax.text(*(start + _v(0.1, 0.15)), rf"${lab}$", color="#2a6fb9", fontsize=11)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m] (horizontal, + outward)")
-    ax.set_ylabel("y [m] (up, from the pivot A)")
-    ax.set_title(
-        rf"LTF 1060 at $\psi$ = {math.degrees(psi):.0f} deg, q = {qq:.3f} m, "
-        rf"s = {s:.3f} m, $\theta$ = {math.degrees(th):.0f} deg"
-    )
-    ax.grid(alpha=0.25)
-    return fig, ax
+
+def _annotate(ax: Any, geo: CraneGeometry, e_t: np.ndarray, psi: float, th: float) -> None:
+    """Labels of the points, lengths, angles and parameters."""
+    pts = geo.points
+    drum = geo.drum_centre
+    kw = {"fontsize": 11, "zorder": 7}
+    ax.annotate(r"$A$ (pivot)", pts["A"], xytext=(-1.2, 0.6), **kw)
+    ax.annotate(r"$I$", pts["I"], xytext=pts["I"] + _v(0.2, -0.4), **kw)
+    ax.annotate(r"$K$", pts["K"], xytext=pts["K"] + _v(0.2, -0.6), **kw)
+    mid = 0.5 * (pts["I"] + pts["K"])
+    ax.annotate(r"$l_l(\psi)$, $k_l$, $b_l$, $F_l$", mid, xytext=mid + _v(0.4, -0.6), **kw)
+    ax.text(*(pts["I"] + _v(-3.6, 0.5)), r"$\angle IAK = \gamma - \lambda + \psi$", **kw)
+    ax.text(*(0.5 * (pts["A"] + pts["I"]) + _v(-0.7, -0.5)), r"$n$", **kw)
+    ax.text(*(0.5 * pts["K"] + 0.4 * e_t - _v(0.6, 0)), r"$d$", **kw)
+    ax.annotate(
+        r"$m_b, J_b$ at $l_b/2$", pts["base_centre"],
+        xytext=pts["base_centre"] + 1.3 * e_t + _v(-2.5, 0.3), arrowprops={"arrowstyle": "-"},
+        **kw,
+    )  # fmt: skip
+    ax.annotate(
+        r"$m_t, J_t$ at $L_t = l_b/2 + q$", pts["top_centre"],
+        xytext=pts["top_centre"] + 1.4 * e_t + _v(-2.8, 0.4), arrowprops={"arrowstyle": "-"},
+        **kw,
+    )  # fmt: skip
+    ax.annotate(
+        r"tip: $L = (l_t + l_b)/2 + q$; $k_e$, $b_e$, $F_e$", pts["tip"],
+        xytext=pts["tip"] + _v(-3.0, 1.3), arrowprops={"arrowstyle": "-"}, **kw,
+    )  # fmt: skip
+    ax.annotate(r"$M$ ($k$ below the axis)", pts["P"], xytext=pts["P"] + _v(0.5, 0.2), **kw)
+    ax.annotate(
+        r"$s$ ($k_p$, $b_p$)", 0.5 * (pts["P"] + pts["payload"]),
+        xytext=0.5 * (pts["P"] + pts["payload"]) + _v(0.4, 0.0), **kw,
+    )  # fmt: skip
+    ax.annotate(r"$m_p$", pts["payload"], xytext=pts["payload"] + _v(0.5, -0.3), **kw)
+    ax.text(*(pts["P"] + _v(-0.9, -1.6)), r"$\theta$", **kw)
+    arc = np.linspace(-math.pi / 2, -math.pi / 2 + th, 20)
+    ax.plot(pts["P"][0] + 1.3 * np.cos(arc), pts["P"][1] + 1.3 * np.sin(arc), "k", lw=0.8)
+    arc = np.linspace(0.0, psi, 30)
+    ax.plot(3.0 * np.cos(arc), 3.0 * np.sin(arc), "k", lw=0.8)
+    ax.plot([0, 3.6], [0, 0], color="0.4", lw=0.8, ls="--")
+    ax.text(3.1, 0.5, r"$\psi$", **kw)
+    ax.annotate(r"drum $J_h$, $R_h$, $\varphi$, $M_h$", drum, xytext=drum + _v(-0.9, -1.5), **kw)
 
 
-def save_model_figure(path: str) -> None:
-    """Write the figure of docs/model.md (x(0) with a 12 deg swing to show theta) to ``path``."""
-    plt = _pyplot()
-    from telecrane.crane.scenario import initial_state
-
-    p = CraneParams()
-    q = initial_state(p)[:5]
-    q[4] = math.radians(12.0)
-    fig, _ = draw_crane(p, q)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+def _draw_wind(ax: Any, pts: dict[str, np.ndarray]) -> None:
+    """Arrows of the wind forces on the base section, the top section and the payload."""
+    for key, lab in (("base_centre", "w_B"), ("top_centre", "w_C"), ("payload", "w_p")):
+        start = pts[key] - np.array([2.2, 0.0])
+        ax.annotate(
+            "", pts[key] - _v(0.25, 0.0), xytext=start,
+            arrowprops={"arrowstyle": "->", "color": "#4a90d9", "lw": 1.5},
+        )  # fmt: skip
+        ax.text(*(start + _v(0.1, 0.15)), rf"${lab}$", color="#2a6fb9", fontsize=11)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from telecrane.crane.kinematics import points
 from telecrane.crane.params import CraneParams
@@ -113,7 +114,7 @@ class CraneGeometry:
         return out
 
 
-def crane_geometry(params: CraneParams, q: Any) -> CraneGeometry:
+def crane_geometry(params: CraneParams, q: ArrayLike) -> CraneGeometry:
     """The outline of the crane at coordinates ``q = [phi, psi, q, s, theta]``.
 
     Parameters

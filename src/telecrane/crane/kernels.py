@@ -5,7 +5,7 @@ below), read their inputs from float64 arrays and write their outputs into calle
 nothing is allocated on the heap. They do no validation: the Python API (`CraneModel`) checks
 shapes, finiteness and s > 0 before anything reaches them.
 
-Equations (spec section 1.3, Appendix of the paper)::
+Equations (docs/model.md, section 3; Appendix of the paper)::
 
     M(q) qdd + b .* qdot + G(q) + F(q, qdot) = Q
 
@@ -81,7 +81,7 @@ def _arm(p, psi):
 
 @numba.njit(cache=True, inline="always")
 def _bgf(p, phi, psi, qq, s, th, dphi, dpsi, dqq, ds, dth):
-    """The 15 scalars b1..b5, g1..g5, f1..f5 of the Appendix (spec 1.3)."""
+    """The 15 scalars b1..b5, g1..g5, f1..f5 of the Appendix (docs/model.md, section 3)."""
     mp = p[I_MP]
     lt = p[I_LT]
     lb = p[I_LB]

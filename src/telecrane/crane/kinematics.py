@@ -1,4 +1,4 @@
-"""Kinematics of the crane in the boom plane (spec 1.2), pivot A at the origin, y up.
+"""Kinematics of the crane in the boom plane, pivot A at the origin, y up (docs/model.md, sec. 2).
 
 Only these points enter the Lagrangian: the base-section centre (0.5 lb e_r), the top-section
 centre (Lt e_r), the payload (P + s (sin theta, -cos theta)) and the cylinder triangle

@@ -1,7 +1,7 @@
 """The 5-DOF telescopic boom crane (Section 2 and the Appendix of Tuan & Duong 2022).
 
 This module is the readable NumPy reference; `telecrane.crane.kernels` holds the compiled twins
-(tested to agree to 1e-12). Equations (spec section 1.3)::
+(tested to agree to 1e-12). Equations (docs/model.md, section 3)::
 
     M(q) qdd + b .* qdot + G(q) + F(q, qdot) = Q(q, u, wind, fault)          (1)-(5)
     Meq qdd_a + Ba qdot_a + Beq qdot_u + Geq + Feq = Jua Ua + Weq + Delta beta Phi   (9)-(14)
@@ -31,18 +31,34 @@ from functools import cached_property
 from typing import Any, NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from telecrane.crane import kernels as _k
 from telecrane.crane.params import CraneParams, ModelOptions, SpringReferences
-from telecrane.crane.scenario import spring_references
+from telecrane.crane.statics import spring_references, static_deformations
 from telecrane.errors import ConfigError, ModelError
 
-__all__ = ["CraneModel", "Reduced"]
+__all__ = [
+    "CraneModel",
+    "Reduced",
+    "check_rope_length",
+    "spring_references",
+    "static_deformations",
+]
 
 STATE_NAMES = ("phi", "psi", "q", "s", "theta", "phi_dot", "psi_dot", "q_dot", "s_dot", "theta_dot")
 STATE_UNITS = ("rad", "rad", "m", "m", "rad", "rad/s", "rad/s", "m/s", "m/s", "rad/s")
 INPUT_NAMES = ("Mh", "Fl", "Fe")
 INPUT_UNITS = ("N m", "N", "N")
+
+
+def check_rope_length(s: float, name: str = "q") -> None:
+    """Raise :class:`ModelError` unless the rope length ``s = name[3]`` is > 0 m."""
+    if not s > 0.0:
+        raise ModelError(
+            f"{name}[3] (rope length s): expected s > 0 m, got {s!r}; the payload "
+            "model (m55 = mp s^2) is singular at s = 0; keep the target and state s > 0."
+        )
 
 
 class Reduced(NamedTuple):
@@ -67,7 +83,7 @@ class Reduced(NamedTuple):
         return Reduced(*(np.array(a, copy=True) for a in self))
 
 
-def _as_vector(name: str, v: Any, n: int) -> np.ndarray:
+def _as_vector(name: str, v: ArrayLike, n: int) -> np.ndarray:
     try:
         a = np.asarray(v, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -94,10 +110,10 @@ class CraneModel:
     params
         Physical parameters (Table 1).
     options
-        Readings of the paper (spec section 2).
+        Readings of the paper (docs/model.md, section 5).
     references
         Spring rest positions and rope pre-tension; by default derived from ``params`` and
-        ``options.spring_ref`` (:func:`telecrane.crane.scenario.spring_references`). Pass them
+        ``options.spring_ref`` (:func:`spring_references`). Pass them
         explicitly to keep a perturbed plant (e.g. a heavier payload) on the references of
         the nominal crane, so that it sags instead of starting in its own equilibrium.
 
@@ -158,24 +174,23 @@ class CraneModel:
         return self._packed.copy()
 
     # ----------------------------------------------------------------- validation
-    def _check_q(self, q: Any, name: str = "q") -> np.ndarray:
+    def _check_q(self, q: ArrayLike, name: str = "q") -> np.ndarray:
         a = _as_vector(name, q, 5)
-        if not a[3] > 0.0:
-            raise ModelError(
-                f"{name}[3] (rope length s): expected s > 0 m, got {a[3]!r}; the payload "
-                "model (m55 = mp s^2) is singular at s = 0; keep the target and state s > 0."
-            )
+        check_rope_length(a[3], name)
         return a
 
-    def _check_x(self, x: Any) -> np.ndarray:
+    def check_x(self, x: ArrayLike) -> np.ndarray:
+        """``x`` as a float array (10,), or a clear :class:`ModelError` (shape, finite, s > 0)."""
         a = _as_vector("x", x, 10)
         if not a[3] > 0.0:
             self._check_q(a[:5], "x[:5]")  # raises the rope-length error
         return a
 
+    _check_x = check_x  # the former private name (kept for callers outside telecrane.crane)
+
     # ----------------------------------------------------------------- geometry
     def cylinder_length(self, psi: float) -> float:
-        """ll(psi) = sqrt(n^2 + d^2 - 2 n d cos(gamma - lam + psi)) [m] (spec item 2)."""
+        """ll(psi) = sqrt(n^2 + d^2 - 2 n d cos(gamma - lam + psi)) [m] (docs/model.md#item-2)."""
         p = self.params
         beta = p.gamma - p.lam + psi
         return math.sqrt(p.n**2 + p.d**2 - 2.0 * p.n * p.d * math.cos(beta))
@@ -192,7 +207,7 @@ class CraneModel:
         return p.Rh * (q[0] - r.phi0) + p.a * (q[3] - r.s0) + (q[2] - r.q0)
 
     # ----------------------------------------------------------------- dynamics
-    def mass_matrix(self, q: Any) -> np.ndarray:
+    def mass_matrix(self, q: ArrayLike) -> np.ndarray:
         """M(q) (5, 5), symmetric positive definite (Appendix: m11..m55)."""
         q = self._check_q(q)
         p = self.params
@@ -213,7 +228,7 @@ class CraneModel:
         M[2, 4] = M[4, 2] = p.mp * s * C
         return M
 
-    def terms(self, q: Any, dq: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def terms(self, q: ArrayLike, dq: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(b, G, F), each (5,), with M qdd + b .* qdot + G + F = Q (Appendix).
 
         ``b`` holds the diagonal "damping" coefficients b1..b5; b2 and b5 carry the
@@ -274,14 +289,14 @@ class CraneModel:
         )
         return b, G, F
 
-    def input_map(self, q: Any) -> np.ndarray:
+    def input_map(self, q: ArrayLike) -> np.ndarray:
         """Jua (3,), the diagonal of the input map: [1, cos psi, 1] or [1, dll/dpsi, 1]."""
         q = self._check_q(q)
         if self.options.luff_input == "geometric":
             return np.array([1.0, self.cylinder_arm(q[1]), 1.0])
         return np.array([1.0, math.cos(q[1]), 1.0])
 
-    def wind_force(self, q: Any, wind: Any) -> np.ndarray:
+    def wind_force(self, q: ArrayLike, wind: ArrayLike) -> np.ndarray:
         """Generalised force (5,) of the wind ``[wB, wC, wp]`` [N] (eqs. 2-5 or geometric)."""
         q = self._check_q(q)
         wB, wC, wp = _as_vector("wind", wind, 3)
@@ -306,7 +321,12 @@ class CraneModel:
         return np.array([0.0, -wB * math.sin(psi), wC * math.cos(psi), 0.0, wp * s * math.cos(th)])
 
     def generalized_force(
-        self, q: Any, dq: Any, u: Any, wind: Any = None, fault: Any = None
+        self,
+        q: ArrayLike,
+        dq: ArrayLike,
+        u: ArrayLike,
+        wind: ArrayLike | None = None,
+        fault: ArrayLike | None = None,
     ) -> np.ndarray:
         """Q (5,) = [Jua u + fault, 0, 0] + wind map (eqs. 1-5 right-hand sides).
 
@@ -333,7 +353,7 @@ class CraneModel:
             Q[:3] += _as_vector("fault", fault, 3)
         return Q
 
-    def accelerations(self, q: Any, dq: Any, Q: Any) -> np.ndarray:
+    def accelerations(self, q: ArrayLike, dq: ArrayLike, Q: ArrayLike) -> np.ndarray:
         """qdd (5,) = M(q)^-1 (Q - b .* qdot - G - F) (dense solve; the reference path)."""
         q = self._check_q(q)
         dq = _as_vector("dq", dq, 5)
@@ -341,7 +361,7 @@ class CraneModel:
         b, G, F = self.terms(q, dq)
         return np.linalg.solve(self.mass_matrix(q), Q - b * dq - G - F)
 
-    def rhs(self, t: float, x: Any, u: Any, params: Any = None) -> np.ndarray:
+    def rhs(self, t: float, x: ArrayLike, u: ArrayLike, params: object = None) -> np.ndarray:
         """dx/dt (10,) for inputs u = [Mh, Fl, Fe], no disturbance (python-control order).
 
         ``params`` is accepted (and must be None or empty) so that the method plugs into
@@ -352,14 +372,16 @@ class CraneModel:
                 f"CraneModel.rhs: parameters are fixed by the model, got params={params!r}; "
                 "build a new CraneModel with dataclasses.replace instead."
             )
-        x = self._check_x(x)
+        x = self.check_x(x)
         q, dq = x[:5], x[5:]
         Q = self.generalized_force(q, dq, u)
         return np.concatenate([dq, self.accelerations(q, dq, Q)])
 
-    def rhs_compiled(self, t: float, x: Any, u: Any, params: Any = None) -> np.ndarray:
+    def rhs_compiled(
+        self, t: float, x: ArrayLike, u: ArrayLike, params: object = None
+    ) -> np.ndarray:
         """Same as :meth:`rhs` through the Numba kernels (validated, allocates the output)."""
-        x = self._check_x(x)
+        x = self.check_x(x)
         u = _as_vector("u", u, 3)
         p = self._packed
         Q = np.empty(5)
@@ -373,7 +395,7 @@ class CraneModel:
         return out
 
     # ----------------------------------------------------------------- reduced
-    def reduced(self, q: Any, dq: Any) -> Reduced:
+    def reduced(self, q: ArrayLike, dq: ArrayLike) -> Reduced:
         """Reduced dynamics (9)-(13) at (q, dq), computed from M, B, G, F (no closed forms)."""
         q = self._check_q(q)
         dq = _as_vector("dq", dq, 5)
@@ -388,7 +410,23 @@ class CraneModel:
         L_nom = Ba * dq[:3] + Beq @ dq[3:] + Geq + Feq
         return Reduced(Meq, Ba.copy(), Beq, Geq, Feq, self.input_map(q), L_nom)
 
-    def weq(self, q: Any, wind: Any) -> np.ndarray:
+    def holding_inputs(self, x: ArrayLike) -> np.ndarray:
+        """Inputs Ua (3,) = [Mh, Fl, Fe] that hold the actuated coordinates at rest at ``x``.
+
+        From the reduced dynamics (9): with qdot = 0 the actuated accelerations vanish when
+        ``Jua Ua = Geq + Feq`` (no wind). At the initial state of Section 4.1 with the 'initial'
+        spring references the unactuated coordinates are at rest too, and
+        ``Ua0 = [294.3 N m, 220735.52 N, 8093.25 N]`` (printed luff map; 36153.8 N for Fl with
+        the geometric map). Where the unactuated coordinates are not at rest (e.g. the 'nominal'
+        spring references, whose rope starts stretched by -0.1955 m) no holding input exists;
+        the inputs returned then zero the actuated accelerations at t = 0 only, and s, theta
+        still accelerate (docs/model.md#item-4). Only the positions ``x[:5]`` are used.
+        """
+        x = self.check_x(x)
+        red = self.reduced(x[:5], np.zeros(5))
+        return red.L_nom / red.Jua
+
+    def weq(self, q: ArrayLike, wind: ArrayLike) -> np.ndarray:
         """Weq (3,) = Jwa Wa - Mau Muu^-1 Jwu Wu, eq. (14), for the wind ``[wB, wC, wp]`` [N]."""
         q = self._check_q(q)
         M = self.mass_matrix(q)
@@ -397,19 +435,19 @@ class CraneModel:
         return W[:3] - K @ W[3:]
 
     # ----------------------------------------------------------------- energy
-    def positions(self, q: Any) -> dict[str, np.ndarray]:
-        """Points of the crane (2,) in the boom plane, pivot at the origin (spec 1.2)."""
+    def positions(self, q: ArrayLike) -> dict[str, np.ndarray]:
+        """Points (2,) of the crane in the boom plane, pivot at the origin (docs/model.md, 2)."""
         from telecrane.crane.kinematics import points
 
         return points(self.params, self._check_q(q))
 
-    def energy(self, x: Any) -> float:
+    def energy(self, x: ArrayLike) -> float:
         """Total energy [J]: kinetic + gravity + rope (T0 xi + kp xi^2/2) + cylinder springs.
 
         Gravity is measured from the boom pivot's height. Conserved when bp = bl = be = 0,
         u = 0, no wind and b2 corrected (the b2 and b5 Coriolis parts are not damping).
         """
-        x = self._check_x(x)
+        x = self.check_x(x)
         q, dq = x[:5], x[5:]
         p, r = self.params, self.references
         assert r is not None
@@ -426,13 +464,15 @@ class CraneModel:
         return float(kinetic + gravity + rope + tele + luff)
 
     # ----------------------------------------------------------------- control
-    def linearize(self, x: Any, u: Any, eps: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+    def linearize(
+        self, x: ArrayLike, u: ArrayLike, eps: float = 1e-6
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Jacobians (A (10, 10), B (10, 3)) of :meth:`rhs` at (x, u) by central differences.
 
         Steps are ``eps * max(1, |x_i|)`` for states and ``eps * max(1, |u_j|)`` for inputs
         (truncation error O(eps^2), rounding O(1e-16/eps)).
         """
-        x = self._check_x(x)
+        x = self.check_x(x)
         u = _as_vector("u", u, 3)
         A = np.empty((10, 10))
         B = np.empty((10, 3))
@@ -465,7 +505,7 @@ class CraneModel:
         control = _import_control()
         fn = self.rhs_compiled if compiled else self.rhs
 
-        def dynamics(t: float, x: Any, u: Any, params: Any) -> np.ndarray:
+        def dynamics(t: float, x: ArrayLike, u: ArrayLike, params: Any) -> np.ndarray:
             x, u = np.asarray(x, dtype=float), np.asarray(u, dtype=float)
             if x.shape == (10,) and not (np.all(np.isfinite(x)) and x[3] > 0.0):
                 return np.full(10, np.nan)
@@ -483,7 +523,7 @@ class CraneModel:
             **kwargs,
         )
 
-    def to_statespace(self, x: Any, u: Any, eps: float = 1e-6) -> Any:
+    def to_statespace(self, x: ArrayLike, u: ArrayLike, eps: float = 1e-6) -> Any:
         """``control.StateSpace`` of the linearisation at (x, u) (outputs = all states)."""
         control = _import_control()
         A, B = self.linearize(x, u, eps)

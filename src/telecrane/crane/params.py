@@ -2,9 +2,9 @@
 
 `CraneParams` holds the physical data of the Liebherr LTF 1060 (Table 1) and the nominal
 configuration of Section 4.1; `ModelOptions` holds the switchable *readings* of the paper
-(spec section 2, items 1-4 and 24); `SpringReferences` holds the rest positions of the rope and
-the two cylinder springs (the paper's phi0, psi0, q0, s0, lls, les and the rope pre-tension T0).
-"""
+(docs/model.md#item-1 to #item-4 and #item-24); `SpringReferences` holds the rest positions of
+the rope and the two cylinder springs (the paper's phi0, psi0, q0, s0, lls, les and the rope
+pre-tension T0)."""
 
 from __future__ import annotations
 
@@ -147,7 +147,7 @@ class SpringReferences(NamedTuple):
 
     The rope stretch is ``xi = Rh (phi - phi0) + a (s - s0) + (q - q0)`` with energy
     ``T0 xi + kp xi^2 / 2``; the cylinders store ``ke (les + q - q0)^2 / 2`` and
-    ``kl (lls + ll(psi) - ll(psi0))^2 / 2`` (spec 1.2).
+    ``kl (lls + ll(psi) - ll(psi0))^2 / 2`` (docs/model.md, section 2).
     """
 
     phi0: float
@@ -172,11 +172,12 @@ MapChoice = Literal["printed", "geometric"]
 
 @dataclass(frozen=True)
 class ModelOptions:
-    """The switchable readings of the paper (spec section 2); the defaults are the spec's.
+    """The switchable readings of the paper (docs/model.md, section 5); the defaults are the
+    resolutions listed there.
 
     Notes
     -----
-    ``phi_d_mode`` is a property of the target (``crane.scenario.target``) and
+    ``phi_d_mode`` is a property of the target (``crane.operating_point.target``) and
     ``luff_fault_mode`` one of the faults (``disturbances.ActuatorFaults``), so neither is here.
     """
 
@@ -220,7 +221,7 @@ class ModelOptions:
 def cylinder_length(params: CraneParams, psi: float) -> float:
     """Luffing-cylinder length ll(psi) = sqrt(n^2 + d^2 - 2 n d cos(gamma - lam + psi)) [m].
 
-    Spec 1.2 / item 2: the only sign that makes the kl term of eq. (2) a gradient; the cylinder
+    docs/model.md#item-2: the only sign that makes the kl term of eq. (2) a gradient; the cylinder
     extends as the boom rises (8.7972 m at 30 deg, 11.3332 m at 60 deg).
     """
     p = params

@@ -7,7 +7,8 @@ Importing this package registers :data:`ENV_ID` (``"telecrane/TelescopicCrane-v0
 
     env = gymnasium.make("telecrane/TelescopicCrane-v0", disturbance="wind+faults")
 
-works. Keyword arguments of ``gymnasium.make`` go to :class:`TelescopicCraneEnv`. Without
+works. Keyword arguments of ``gymnasium.make`` go to :class:`TelescopicCraneEnv`, which is built
+from a :class:`telecrane.scenario.Scenario` (``scenario=...``; the paper's by default). Without
 Gymnasium installed the import raises ``ImportError`` with the install hint
 ``pip install "telecrane[gym]"``; the rest of telecrane never imports this package.
 """
@@ -35,6 +36,7 @@ from telecrane.envs.crane_env import (
     RANDOMIZABLE,
     RESIDUAL_SCALE,
     TERMINATION_COST_RATE,
+    EpisodeLimits,
     TelescopicCraneEnv,
 )
 
@@ -51,6 +53,7 @@ __all__ = [
     "RANDOMIZABLE",
     "RESIDUAL_SCALE",
     "TERMINATION_COST_RATE",
+    "EpisodeLimits",
     "TelescopicCraneEnv",
 ]
 

@@ -1,12 +1,14 @@
 """A Gymnasium environment for the telescopic boom crane (Liebherr LTF 1060) of Tuan & Duong 2022.
 
-The environment is a thin adapter: the physics is :class:`telecrane.crane.CraneModel` and its
-compiled kernels (:mod:`telecrane.crane.kernels`), the disturbances are those of
-:mod:`telecrane.disturbances` (wind pulse (62), actuator faults (8), relative parameter
-changes), the scenario (initial state, target) is :mod:`telecrane.crane.scenario` (Section 4.1),
-and the drawing is :func:`telecrane.crane.drawing.draw_crane`. This module only maps actions to
-inputs, integrates the plant over one control period (RK4 with a zero-order hold, the scheme
-the project's simulator uses in its sampled-data mode) and computes observations and rewards.
+The environment is a thin adapter built from a :class:`telecrane.scenario.Scenario`: the physics
+is :class:`telecrane.crane.CraneModel` stepped by the simulator's disturbed-plant kernel
+(:func:`telecrane.simulation.plant.advance_checked_nb`, RK4 with a zero-order hold, the scheme
+of the sampled-data mode), the disturbances are the scenario's (wind pulse (62), actuator
+faults (8), relative parameter changes), the initial state and target are the scenario's
+(Section 4.1 by default), the termination reasons are
+:class:`telecrane.simulation.Divergence`, and the drawing is
+:func:`telecrane.crane.drawing.draw_crane`. This module only maps actions to inputs and
+computes observations and rewards; :mod:`telecrane.envs.constants` holds its scales.
 
 ``gymnasium`` is an optional dependency (``pip install "telecrane[gym]"``); matplotlib is only
 imported when a frame is rendered.
@@ -19,26 +21,49 @@ from collections.abc import Mapping
 from dataclasses import fields, replace
 from typing import Any, ClassVar
 
-import numba
 import numpy as np
 
 from telecrane.crane import kernels as _k
-from telecrane.crane.model import STATE_NAMES, CraneModel
+from telecrane.crane.model import CraneModel
 from telecrane.crane.params import CraneParams, ModelOptions
-from telecrane.crane.scenario import initial_state, target
 from telecrane.disturbances import ActuatorFaults, WindPulse
-from telecrane.errors import ConfigError
-from telecrane.plant import (
-    EXTENSION,
-    NONFINITE,
-    OK,
-    PSI_LOW,
-    ROPE,
-    check_bounds_nb,
-    rk4_step_nb,
-    work_array,
+from telecrane.envs._checks import (
+    check_randomize,
+    choice,
+    disturbance_of,
+    env_scenario,
+    user_x0,
 )
-from telecrane.plant import THETA as THETA_CODE
+from telecrane.envs.constants import (
+    ABSOLUTE_HIGH,
+    ABSOLUTE_LOW,
+    ACTION_MODES,
+    DISTURBANCES,
+    EFFORT_WEIGHT,
+    ENV_ID,
+    ERROR_SCALE,
+    OBS_CLIP,
+    OBS_NAMES,
+    OBS_SCALE,
+    OBS_UNITS,
+    OBSERVATIONS,
+    PSI_MAX,  # noqa: F401 (the former module constant)
+    PSI_MIN,  # noqa: F401 (the former module constant)
+    Q_MAX,  # noqa: F401 (the former module constant)
+    Q_MIN,  # noqa: F401 (the former module constant)
+    RANDOMIZABLE,
+    RATE_SCALE,
+    RENDER_MODES,
+    RESIDUAL_SCALE,
+    S_MIN,  # noqa: F401 (the former module constant)
+    TERMINATION_COST_RATE,
+    THETA_MAX,  # noqa: F401 (the former module constant)
+    EpisodeLimits,
+)
+from telecrane.errors import ConfigError
+from telecrane.scenario import Scenario
+from telecrane.simulation.divergence import Divergence, check_bounds_nb, episode_reason
+from telecrane.simulation.plant import advance_checked_nb, work_array
 
 try:
     import gymnasium as gym
@@ -67,174 +92,11 @@ __all__ = [
     "RENDER_MODES",
     "RESIDUAL_SCALE",
     "TERMINATION_COST_RATE",
+    "EpisodeLimits",
     "TelescopicCraneEnv",
 ]
 
-ENV_ID = "telecrane/TelescopicCrane-v0"
-"""The id under which :mod:`telecrane.envs` registers :class:`TelescopicCraneEnv`."""
 
-DISTURBANCES = ("none", "wind", "wind+faults")
-"""Valid values of ``disturbance`` (those of ``telecrane.scenario.paper_scenario``)."""
-ACTION_MODES = ("residual", "absolute")
-"""Valid values of ``action_mode``."""
-RENDER_MODES = (None, "rgb_array")
-"""Valid values of ``render_mode``."""
-
-RESIDUAL_SCALE = np.array([2.0e4, 5.0e4, 1.0e3])
-"""Input per unit action in ``action_mode='residual'``: [Mh N m, Fl N, Fe N]."""
-ABSOLUTE_LOW = np.array([-5.0e4, 0.0, -1.0e4])
-"""Input at action -1 in ``action_mode='absolute'``: [Mh N m, Fl N, Fe N]."""
-ABSOLUTE_HIGH = np.array([5.0e4, 6.0e6, 5.0e4])
-"""Input at action +1 in ``action_mode='absolute'``: [Mh N m, Fl N, Fe N]."""
-
-ERROR_SCALE = np.array([10.0, 0.5, 1.0, 2.0, 0.1])
-"""Error scales of the tracking cost [phi rad, psi rad, q m, s m, theta rad]."""
-EFFORT_WEIGHT = 0.01
-"""Weight of the control-effort term sum(a_i^2) of the reward [1/s]."""
-TERMINATION_COST_RATE = 100.0
-"""Cost per second of episode time lost by a divergence [1/s] (added once on termination)."""
-
-S_MIN = 0.1
-"""Rope length s [m] at or below which an episode terminates."""
-THETA_MAX = math.radians(60.0)
-"""|theta| [rad] beyond which an episode terminates."""
-PSI_MIN = 0.0
-"""Luff angle psi [rad] below which an episode terminates."""
-PSI_MAX = math.radians(85.0)
-"""Luff angle psi [rad] above which an episode terminates."""
-Q_MIN, Q_MAX = -9.0, 50.0
-"""Extension bounds [m]: the boom tip at the pivot (L = 0) and a runaway (as the simulator's
-``DivergenceBounds``)."""
-
-OBS_NAMES = (
-    "e_phi", "e_psi", "e_q", "e_s", "e_theta",
-    "phi_dot", "psi_dot", "q_dot", "s_dot", "theta_dot", "time_fraction",
-)  # fmt: skip
-"""Names of the 11 observation entries."""
-OBS_UNITS = ("rad", "rad", "m", "m", "rad", "rad/s", "rad/s", "m/s", "m/s", "rad/s", "-")
-"""Units of the 11 observation entries."""
-OBSERVATIONS = ("raw", "normalized")
-"""Valid values of ``observation``."""
-RATE_SCALE = np.array([5.0, 0.1, 0.2, 0.5, 0.05])
-"""Rate scales of the normalised observation [phi_dot rad/s, psi_dot rad/s, q_dot m/s, s_dot m/s,
-theta_dot rad/s]: about the largest rates of the NFOC and SMC paper runs (5.4, 0.09, 0.17, 0.58,
-0.04 with wind and faults)."""
-OBS_SCALE = np.concatenate([ERROR_SCALE, RATE_SCALE, [1.0]])
-"""Divisors of the 11 observation entries with ``observation="normalized"``: the reward's
-``ERROR_SCALE`` for the errors, ``RATE_SCALE`` for the rates, 1 for the time fraction."""
-OBS_CLIP = 10.0
-"""Normalised observations are clipped to [-OBS_CLIP, OBS_CLIP] (the space's bounds)."""
-
-RANDOMIZABLE = tuple(
-    f.name for f in fields(CraneParams) if f.name not in ("phi0", "psi0", "q0", "s0")
-)
-"""CraneParams fields that ``randomize`` accepts (those of ``ParameterUncertainty``)."""
-
-
-# --------------------------------------------------------------------------- compiled path
-@numba.njit(cache=True)
-def _advance_nb(p, pw, pf, t0, x, u, h, substeps, bounds, work):
-    """Integrate x in place over ``substeps`` RK4 steps of size h with the input u held.
-
-    ``work`` is the (8, 10) scratch array of :func:`telecrane.plant.rk4_step_nb`. Returns
-    (code, substeps done): the integration stops after the first substep whose end state
-    violates the bounds (code != 0, a :mod:`telecrane.plant` reason code).
-    """
-    for j in range(substeps):
-        rk4_step_nb(p, pw, pf, t0 + j * h, x, u, h, work)
-        code = check_bounds_nb(x, bounds)
-        if code != 0:
-            return code, j + 1
-    return 0, substeps
-
-
-# --------------------------------------------------------------------------- validation
-def _user_x0(value: Any) -> np.ndarray:
-    """``reset(options={"x0": ...})`` checked as user input: 10 finite numbers, else one line.
-
-    (The model's own state check assumes a state computed by a simulation, so its message
-    would blame an earlier divergence.)
-    """
-    from telecrane.validation import is_number, short
-
-    flat = np.ravel(np.asarray(value, dtype=object)) if not isinstance(value, str) else None
-    if flat is None or flat.size != 10 or not all(is_number(v) for v in flat):
-        raise ConfigError(
-            "TelescopicCraneEnv.reset: options['x0'] must be 10 numbers, the physical start "
-            f"state (phi, psi, q, s, theta and their rates; SI units, rad), got {short(value)}."
-        )
-    x0 = flat.astype(float)
-    if not np.all(np.isfinite(x0)):
-        bad = [int(i) for i in np.flatnonzero(~np.isfinite(x0))]
-        raise ConfigError(
-            f"TelescopicCraneEnv.reset: options['x0'] must be finite; entries {bad} are NaN or "
-            "inf. Give a physical start state (e.g. the default initial state with changes)."
-        )
-    return x0
-
-
-def _positive_real(name: str, v: Any, hint: str) -> float:
-    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v <= 0:
-        raise ConfigError(
-            f"TelescopicCraneEnv.{name}: expected a finite number > 0, got {v!r}; {hint}"
-        )
-    return float(v)
-
-
-def _choice(name: str, v: Any, valid: tuple) -> Any:
-    if v not in valid:
-        raise ConfigError(f"TelescopicCraneEnv.{name}: expected one of {list(valid)}, got {v!r}.")
-    return v
-
-
-def _check_randomize(randomize: Any, base: CraneParams) -> dict[str, tuple[float, float]]:
-    """Normalise ``randomize`` to {name: (lo, hi)} relative ranges, validated."""
-    if randomize is None:
-        return {}
-    if not isinstance(randomize, Mapping):
-        raise ConfigError(
-            "TelescopicCraneEnv.randomize: expected None or a mapping parameter name -> "
-            f"relative range (r or (lo, hi)), got {type(randomize).__name__}; e.g. "
-            '{"mp": 0.5, "bp": (-0.2, 0.2)}.'
-        )
-    out: dict[str, tuple[float, float]] = {}
-    for name in sorted(randomize):
-        spec = randomize[name]
-        if name not in RANDOMIZABLE:
-            raise ConfigError(
-                f"TelescopicCraneEnv.randomize: unknown parameter {name!r}; valid names: "
-                f"{', '.join(RANDOMIZABLE)}."
-            )
-        try:
-            if isinstance(spec, int | float) and not isinstance(spec, bool):
-                lo, hi = -float(spec), float(spec)
-                if spec < 0:
-                    raise ValueError
-            else:
-                lo, hi = (float(v) for v in spec)
-        except (TypeError, ValueError):
-            raise ConfigError(
-                f"TelescopicCraneEnv.randomize[{name!r}]: expected a relative half-width r >= 0 "
-                f"(changes uniform on [-r, r]) or a pair (lo, hi), got {spec!r}."
-            ) from None
-        if not (math.isfinite(lo) and math.isfinite(hi) and -1.0 < lo <= hi):
-            raise ConfigError(
-                f"TelescopicCraneEnv.randomize[{name!r}]: expected finite -1 < lo <= hi, got "
-                f"({lo}, {hi}); the changes are relative (+0.5 = +50 %, -1 would zero it)."
-            )
-        for c in (lo, hi):
-            try:
-                replace(base, **{name: getattr(base, name) * (1.0 + c)})
-            except ConfigError as exc:
-                raise ConfigError(
-                    f"TelescopicCraneEnv.randomize[{name!r}] = ({lo}, {hi}) reaches an invalid "
-                    f"value: {exc}"
-                ) from None
-        out[name] = (lo, hi)
-    return out
-
-
-# --------------------------------------------------------------------------- the environment
 class TelescopicCraneEnv(gym.Env):
     r"""Bring the telescopic boom crane from the start to the target configuration of Section 4.1.
 
@@ -307,15 +169,17 @@ class TelescopicCraneEnv(gym.Env):
 
     ## Starting State
     ``initial_state(plant)`` of Section 4.1: at rest in the plant's own static equilibrium
-    (``x0 = [0, pi/6, 1 - q_bar, 5 + s_bar, 0, 0...]``). ``reset(options={"x0": x})`` starts
-    from a given physical state (10,) instead. Randomised parameters are drawn at every reset
-    from ``self.np_random`` (seeded by ``reset(seed=...)``).
+    (``x0 = [0, pi/6, 1 - q_bar, 5 + s_bar, 0, 0...]``), or the scenario's ``x0``.
+    ``reset(options={"x0": x})`` starts from a given physical state (10,) instead. Randomised
+    parameters are drawn at every reset from ``self.np_random`` (seeded by ``reset(seed=...)``).
 
     ## Episode End
     ``terminated`` when, after any RK4 substep, the state is non-finite, the rope length is
-    ``s <= 0.1 m``, ``|theta| > 60 deg`` or ``psi`` leaves ``[0, 85 deg]``;
-    ``info["status"]`` says which. ``truncated`` at ``t = t_end`` (``n_steps = t_end /
-    control_period`` steps). Calling ``step`` after the end raises ``RuntimeError``.
+    ``s <= 0.1 m``, ``|theta| > 60 deg``, ``psi`` leaves ``[0, 85 deg]`` (the
+    :class:`EpisodeLimits`) or ``q`` leaves the scenario's ``[q_min, q_max]``;
+    ``info["status"]`` says which (a :class:`~telecrane.simulation.Divergence` reason).
+    ``truncated`` at ``t = t_end`` (``n_steps = t_end / control_period`` steps). Calling
+    ``step`` after the end raises ``RuntimeError``.
 
     ## Info
     ``t`` [s], ``x`` (10,) the physical state, ``u`` (3,) the input held over the step
@@ -324,23 +188,33 @@ class TelescopicCraneEnv(gym.Env):
     ``plant_params`` (dict of the plant's CraneParams).
 
     ## Arguments
+    scenario
+        The :class:`telecrane.scenario.Scenario` the environment runs (keyword only): true
+        plant and nominal model, model readings, control period ``Ts``, RK4 ``substeps``,
+        horizon ``t_end``, wind and faults, initial state and target (None: the paper's), and
+        divergence bounds. Its controller is not used (the agent is the controller); sensor
+        noise, actuator limits and the continuous mode are refused. None (default):
+        ``paper_scenario(disturbance=..., Ts=0.01, substeps=10, t_end=45)``. The arguments
+        below that are given replace the scenario's fields.
     params
         Nominal parameters (:class:`CraneParams`, Table 1 by default): the plant before
-        randomisation and the model behind ``u_hold``.
+        randomisation and the model behind ``u_hold`` (with a scenario: its ``plant`` and
+        ``nominal``).
     options
         Readings of the paper (:class:`ModelOptions`).
     control_period
-        Time between actions [s] (> 0; default 0.01).
+        Time between actions [s] (1e-6 <= control_period <= 1; default 0.01): the scenario's
+        ``Ts``.
     substeps
         RK4 steps per control period (integer >= 1; default 10).
     t_end
         Episode length [s], a whole multiple of ``control_period`` (default 45, the paper's).
     disturbance
-        "none", "wind" (pulse (62) on 20 <= t < 25 s) or "wind+faults" (plus the faults (8)
-        from 25, 30 and 32 s), applied to the plant only.
+        "none" (default), "wind" (pulse (62) on 20 <= t < 25 s) or "wind+faults" (plus the
+        faults (8) from 25, 30 and 32 s), applied to the plant only.
     randomize
-        None or ``{name: r | (lo, hi)}``: relative changes of CraneParams fields drawn
-        uniformly at each reset (``r`` means ``(-r, r)``; +1.0 = +100 %), e.g.
+        None or ``{name: r | (lo, hi)}``: relative changes of CraneParams fields of the plant
+        drawn uniformly at each reset (``r`` means ``(-r, r)``; +1.0 = +100 %), e.g.
         ``{"mp": (-0.5, 1.0), "bp": 0.2}`` spans the paper's Section 4.3 cases.
     action_mode
         "residual" or "absolute" (see Action Space).
@@ -349,6 +223,9 @@ class TelescopicCraneEnv(gym.Env):
     observation
         "raw" (SI units, unbounded; default) or "normalized" (scaled and clipped; see
         Observation Space).
+    episode_limits
+        The termination limits (:class:`EpisodeLimits`, keyword only; default: rope 0.1 m,
+        swing 60 deg, luff in [0, 85 deg]) that tighten the scenario's divergence bounds.
 
     ## Version History
     * v0: first version.
@@ -360,62 +237,54 @@ class TelescopicCraneEnv(gym.Env):
         self,
         params: CraneParams | None = None,
         options: ModelOptions | None = None,
-        control_period: float = 0.01,
-        substeps: int = 10,
-        t_end: float = 45.0,
-        disturbance: str = "none",
-        randomize: Mapping[str, Any] | None = None,
+        control_period: float | None = None,
+        substeps: int | None = None,
+        t_end: float | None = None,
+        disturbance: str | None = None,
+        randomize: Mapping[str, float | tuple[float, float]] | None = None,
         action_mode: str = "residual",
         render_mode: str | None = None,
         observation: str = "raw",
+        *,
+        scenario: Scenario | None = None,
+        episode_limits: EpisodeLimits | None = None,
     ) -> None:
-        params = CraneParams() if params is None else params
-        options = ModelOptions() if options is None else options
-        if not isinstance(params, CraneParams):
-            raise ConfigError(
-                f"TelescopicCraneEnv.params: expected a CraneParams or None, got "
-                f"{type(params).__name__}."
-            )
-        if not isinstance(options, ModelOptions):
-            raise ConfigError(
-                f"TelescopicCraneEnv.options: expected a ModelOptions or None, got "
-                f"{type(options).__name__}."
-            )
-        self.control_period = _positive_real(
-            "control_period", control_period, "give the time between actions in seconds."
+        scn, n = env_scenario(
+            scenario, params, options, control_period, substeps, t_end, disturbance
         )
-        if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer) or substeps < 1:
+        self.scenario = scn
+        """The scenario the environment runs (its controller is not used)."""
+        self.control_period = scn.Ts
+        self.substeps = scn.substeps
+        self.t_end = scn.t_end
+        self.n_steps = n
+        self.disturbance = disturbance_of(scn)
+        self.action_mode = choice("action_mode", action_mode, ACTION_MODES)
+        self.render_mode = choice("render_mode", render_mode, RENDER_MODES)
+        self.observation = choice("observation", observation, OBSERVATIONS)
+        self.params = scn.nominal
+        self.model_options = scn.model_options
+        self.randomize = check_randomize(randomize, scn.plant)
+        if episode_limits is None:
+            episode_limits = EpisodeLimits()
+        if not isinstance(episode_limits, EpisodeLimits):
             raise ConfigError(
-                f"TelescopicCraneEnv.substeps: expected an integer >= 1, got {substeps!r}."
+                "TelescopicCraneEnv.episode_limits: expected an EpisodeLimits or None, got "
+                f"{type(episode_limits).__name__}."
             )
-        self.substeps = int(substeps)
-        self.t_end = _positive_real("t_end", t_end, "give the episode length in seconds.")
-        n = round(self.t_end / self.control_period)
-        if n < 1 or abs(n * self.control_period - self.t_end) > 1e-9 * self.t_end:
-            raise ConfigError(
-                f"TelescopicCraneEnv.t_end: expected a whole multiple of control_period = "
-                f"{self.control_period:g} s, got t_end = {self.t_end:g} s "
-                f"({self.t_end / self.control_period:g} periods); round t_end to "
-                f"{max(n, 1) * self.control_period:g} s."
-            )
-        self.n_steps = int(n)
-        self.disturbance = _choice("disturbance", disturbance, DISTURBANCES)
-        self.action_mode = _choice("action_mode", action_mode, ACTION_MODES)
-        self.render_mode = _choice("render_mode", render_mode, RENDER_MODES)
-        self.observation = _choice("observation", observation, OBSERVATIONS)
-        self.params = params
-        self.model_options = options
-        self.randomize = _check_randomize(randomize, params)
+        self.episode_limits = episode_limits
+        self.bounds = episode_limits.bounds(scn.bounds)
+        """The termination bounds: the scenario's, tightened by ``episode_limits``."""
         self.metadata = {
             "render_modes": ["rgb_array"],
             "render_fps": max(1, round(1.0 / self.control_period)),
         }
 
-        self.nominal = CraneModel(params, options)
+        self.nominal = CraneModel(scn.nominal, scn.model_options)
         self._p_nom = self.nominal.packed
-        self._wind = WindPulse() if disturbance in ("wind", "wind+faults") else WindPulse.none()
-        self._faults_base = ActuatorFaults() if disturbance == "wind+faults" else None
-        self._bounds = np.array([THETA_MAX, PSI_MIN, PSI_MAX, S_MIN, Q_MIN, Q_MAX])  # plant layout
+        self._wind = scn.wind if scn.wind is not None else WindPulse.none()
+        self._faults_base = scn.faults
+        self._bounds = self.bounds.packed
 
         self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
         big = np.finfo(np.float32).max  # unbounded entries (the CartPole convention)
@@ -497,6 +366,39 @@ class TelescopicCraneEnv(gym.Env):
             o = np.clip(o / OBS_SCALE, -OBS_CLIP, OBS_CLIP)  # NaN stays NaN (read as 0 in step)
         return o.astype(np.float32)
 
+    def _draw_plant(self) -> CraneParams:
+        """The plant of a new episode: the scenario's, randomised from ``self.np_random``."""
+        base = self.scenario.plant
+        if not self.randomize:
+            return base
+        new = {}
+        for name, (lo, hi) in self.randomize.items():  # sorted keys: reproducible draws
+            c = float(self.np_random.uniform(lo, hi))
+            new[name] = getattr(base, name) * (1.0 + c)
+        try:
+            return replace(base, **new)
+        except ConfigError as exc:
+            raise ConfigError(
+                f"TelescopicCraneEnv.reset: the randomised parameters are invalid ({exc}); "
+                "narrow the ranges of `randomize`."
+            ) from None
+
+    def _start_state(self, episode: Scenario, options: dict[str, Any]) -> np.ndarray:
+        """The episode's x0: ``options["x0"]``, else the scenario's; inside the bounds."""
+        assert self.plant is not None
+        if "x0" not in options and episode.x0 is None:
+            return episode.resolved_x0()  # the plant's equilibrium: inside by construction
+        given = "options['x0']" if "x0" in options else "the scenario's x0"
+        x0 = user_x0(options["x0"]) if "x0" in options else episode.resolved_x0()
+        x0 = self.plant._check_x(x0).copy()
+        code = int(check_bounds_nb(x0, self._bounds))
+        if code != Divergence.OK:
+            raise ConfigError(
+                f"TelescopicCraneEnv.reset: {given} is outside the episode bounds: "
+                f"{episode_reason(code, x0, self.bounds)}."
+            )
+        return x0
+
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
@@ -508,35 +410,17 @@ class TelescopicCraneEnv(gym.Env):
             raise ConfigError(
                 f"TelescopicCraneEnv.reset: unknown option(s) {unknown}; valid: ['x0']."
             )
-        plant_params = self.params
-        if self.randomize:
-            new = {}
-            for name, (lo, hi) in self.randomize.items():  # sorted keys: reproducible draws
-                c = float(self.np_random.uniform(lo, hi))
-                new[name] = getattr(self.params, name) * (1.0 + c)
-            try:
-                plant_params = replace(self.params, **new)
-            except ConfigError as exc:
-                raise ConfigError(
-                    f"TelescopicCraneEnv.reset: the randomised parameters are invalid ({exc}); "
-                    "narrow the ranges of `randomize`."
-                ) from None
+        plant_params = self._draw_plant()
+        episode = self.scenario
+        if plant_params is not episode.plant:
+            episode = replace(episode, plant=plant_params)
         self.plant = CraneModel(plant_params, self.model_options)
         self._p = self.plant.packed
         self._pw = self._wind.packed
         faults = self._faults_base if self._faults_base is not None else ActuatorFaults.none()
         self._pf = faults.for_model(self.plant).packed
-        self.ref = target(plant_params, "consistent", spring_ref=self.model_options.spring_ref)
-        if "x0" in options:
-            x0 = self.plant._check_x(_user_x0(options["x0"])).copy()
-            code = int(check_bounds_nb(x0, self._bounds))
-            if code != OK:
-                raise ConfigError(
-                    f"TelescopicCraneEnv.reset: options['x0'] is outside the episode bounds: "
-                    f"{self._reason(code, x0)}."
-                )
-        else:
-            x0 = initial_state(plant_params)
+        self.ref = episode.resolved_ref()
+        x0 = self._start_state(episode, options)
         self._x = x0
         self._k = 0
         self._done = False
@@ -565,17 +449,17 @@ class TelescopicCraneEnv(gym.Env):
         t0 = self._k * self.control_period
         x = self._x.copy()
         try:
-            code, done = _advance_nb(
+            code, done = advance_checked_nb(
                 self._p, self._pw, self._pf, t0, x, u, h, self.substeps, self._bounds, self._work
             )
         except ZeroDivisionError:  # s reached 0 inside one substep
             x[:] = np.nan
-            code, done = NONFINITE, self.substeps
-        code = int(code)
+            code, done = Divergence.NONFINITE_STATE, self.substeps
+        code = Divergence(int(code))
         self._x = x
         self._k += 1
         t = self._k * self.control_period if done == self.substeps else t0 + done * h
-        terminated = code != OK
+        terminated = code != Divergence.OK
         truncated = not terminated and self._k >= self.n_steps
         self._done = terminated or truncated
         e = (x[:5] - self.ref) / ERROR_SCALE
@@ -585,7 +469,7 @@ class TelescopicCraneEnv(gym.Env):
         reward = -self.control_period * (tracking + EFFORT_WEIGHT * float(a @ a))
         if terminated:
             reward -= TERMINATION_COST_RATE * max(self.t_end - t, 0.0)
-            status = "diverged: " + self._reason(code, x)
+            status = "diverged: " + episode_reason(code, x, self.bounds)
         else:
             status = "time limit" if truncated else "ok"
         obs = self._obs()
@@ -593,21 +477,6 @@ class TelescopicCraneEnv(gym.Env):
             obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
         info = {"t": t, "x": x.copy(), "u": u, "status": status}
         return obs, float(reward), terminated, truncated, info
-
-    @staticmethod
-    def _reason(code: int, x: np.ndarray) -> str:
-        if code == NONFINITE:
-            bad = [STATE_NAMES[i] for i in range(10) if not math.isfinite(x[i])]
-            return f"non-finite state ({', '.join(bad) or 'division by zero'})"
-        if code == ROPE:
-            return f"rope length s = {x[3]:.6g} m <= {S_MIN:g} m"
-        if code == THETA_CODE:
-            return f"swing |theta| = {abs(math.degrees(x[4])):.4g} deg > 60 deg"
-        if code == PSI_LOW:
-            return f"luff psi = {math.degrees(x[1]):.4g} deg < 0 deg"
-        if code == EXTENSION:
-            return f"boom extension q = {x[2]:.6g} m outside [{Q_MIN:g}, {Q_MAX:g}] m"
-        return f"luff psi = {math.degrees(x[1]):.4g} deg > 85 deg"
 
     # ------------------------------------------------------------------ rendering
     def render(self) -> np.ndarray | None:
@@ -635,7 +504,7 @@ class TelescopicCraneEnv(gym.Env):
         ax.clear()
         x = self._x if np.all(np.isfinite(self._x)) else np.nan_to_num(self._x)
         t = self.t
-        wind_on = self.disturbance != "none" and self._wind.t_on <= t < self._wind.t_off
+        wind_on = self.scenario.wind is not None and self._wind.t_on <= t < self._wind.t_off
         draw_crane(self.plant.params, x[:5], ax=ax, annotate=False, wind=wind_on)
         ax.set_xlim(-4.5, 15.0)
         ax.set_ylim(-8.0, 13.0)

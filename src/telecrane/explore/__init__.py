@@ -11,19 +11,19 @@ Modules: :mod:`~telecrane.explore.settings` (the controls, the URL, setting -> s
 Bokeh), :mod:`~telecrane.explore.compute` (one run -> plotted series, metrics, poses; the
 latest-only runner; no Bokeh), :mod:`~telecrane.explore.app` (the page),
 :mod:`~telecrane.explore.crane_view` (the crane drawings), :mod:`~telecrane.explore.server`.
-Only the last two and ``app`` import Bokeh. In Jupyter::
+Only the last two, ``app`` and :mod:`~telecrane.explore.jupyter` import Bokeh. In a Jupyter
+notebook cell, :func:`notebook` shows the same application in the cell's output (a Bokeh
+server in the kernel)::
 
-    from bokeh.io import output_notebook, show
-    from telecrane.explore import app
-    output_notebook()
-    show(app)
+    from telecrane.explore import notebook
+    notebook()  # notebook_url="host:port" when the notebook is not at localhost:8888
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["INSTALL_HINT", "app", "serve"]
+__all__ = ["INSTALL_HINT", "app", "notebook", "serve"]
 
 #: One line for a missing extra.
 INSTALL_HINT = "the explorer needs Bokeh: pip install 'telecrane[explore]' (or pip install bokeh)"
@@ -34,6 +34,19 @@ def app(doc: Any) -> None:
     from telecrane.explore.app import app as _app
 
     _app(doc)
+
+
+def notebook(
+    notebook_url: str = "localhost:8888",
+    port: int = 0,
+    *,
+    address: str = "127.0.0.1",
+    inline: bool = True,
+) -> None:
+    """Show the explorer in this Jupyter cell (:func:`telecrane.explore.jupyter.notebook`)."""
+    from telecrane.explore.jupyter import notebook as _notebook
+
+    _notebook(notebook_url, port, address=address, inline=inline)
 
 
 def serve(port: int = 8765, open_browser: bool = True, warm: bool = True) -> None:

@@ -2,17 +2,19 @@
 
 :func:`app` fills one Bokeh document (one browser tab, or one Jupyter output cell): it reads the
 setting from the URL query string, builds the widgets of :mod:`telecrane.explore.settings`, and
-on every change debounces, hands the setting to a :class:`~telecrane.explore.compute.
-LatestRunner` (worker threads: the event loop never waits for a simulation, a newer setting
-replaces an older one that has not started, and a run that became stale is not drawn) and,
-when the fresh result arrives, redraws everything in one combined document change.
+on every change (debounced, except a released slider) hands the setting to a
+:class:`~telecrane.explore.compute.LatestRunner` (worker threads: the event loop never waits
+for a simulation, a newer setting replaces an older one that has not started, and a run that
+became stale is not drawn) and, when the fresh result arrives, redraws everything in one
+combined document change.
 
 The page exposes a few named models for tests and scripts: ``series`` (the plotted columns
-of both sides, :func:`~telecrane.explore.compute.page_columns`), ``metrics`` (the table's
-columns with full-precision floats), ``toml`` (the scenario files offered for download),
-``frames_a``/``frames_b`` (the crane's polylines), ``status`` (the messages),
-``run_counter`` (the number of redraws) and ``url_state`` (the query string written into
-the address bar).
+of both sides, :func:`~telecrane.explore.compute.page_columns`), ``targets`` (the target
+lines), ``ranges`` (the value range of each plot), ``metrics`` (the table's columns with
+full-precision floats), ``toml`` (the scenario files offered for download),
+``frames_a``/``frames_b`` (the crane's polylines), ``status`` (the messages), ``run_counter``
+(the number of redraws and each side's run time) and ``url_state`` (the query string written
+into the address bar).
 """
 
 from __future__ import annotations
@@ -67,8 +69,39 @@ document.body.appendChild(link);
 link.click();
 link.remove();
 """
+#: Width of the value axes' tick labels [characters] (shorter ones are padded on the left).
+TICK_CHARS = 8
+# y tick labels: up to 6 significant digits (no float noise), exponent form for large or small
+# magnitudes, padded to TICK_CHARS characters
+_TICK_JS = f"""
+const big = Math.max(...ticks.map(Math.abs));
+let s;
+if (tick === 0) {{
+  s = "0";
+}} else if (big >= 1e5 || big < 1e-3) {{
+  s = tick.toExponential(2).replace(/\\.?0+e/, "e");
+}} else {{
+  s = String(Number(tick.toPrecision(6)));
+}}
+return s.padStart({TICK_CHARS}, " ");
+"""
+# the value range of each plot from the "ranges" table; sync: false, as the server sent it
+_RANGES_JS = """
+const d = table.data;
+for (let i = 0; i < d.plot.length; i++) {
+  const r = ranges[names.indexOf(d.plot[i])];
+  const lo = d.start[i], hi = d.end[i];
+  r.setv({start: lo, end: hi, reset_start: lo, reset_end: hi}, {sync: false});
+}
+"""
+# hold or release the rendering of the time plots in the browser only (sync: false)
+_HOLD_JS = """
+for (const p of plots) {
+  if (p.hold_render !== hold) { p.setv({hold_render: hold}, {sync: false}); }
+}
+"""
 _URL_JS = """
-const q = cb_obj.text;
+const q = cb_obj.data.query[0];
 window.history.replaceState(null, "", window.location.pathname + (q ? "?" + q : ""));
 """
 
@@ -97,16 +130,17 @@ class _Explorer:
     # ------------------------------------------------------------------ widgets
     def _build(self) -> None:
         from bokeh.layouts import column, row
-        from bokeh.models import Div
+        from bokeh.models import ColumnDataSource, CustomJS, Div
 
-        # a fixed height: a longer message never moves (relays out) the page
+        # a fixed height: a longer message never moves the page below it
         self.status = Div(text="", width=1100, height=66, styles={"overflow-y": "auto"},
                           **widget_tag("status"))  # fmt: skip
-        self.counter = Div(text="0", name="run_counter", visible=False)
-        self.url_state = Div(text=to_query(self.setting), name="url_state", visible=False)
-        from bokeh.models import CustomJS
-
-        self.url_state.js_on_change("text", CustomJS(code=_URL_JS))
+        # view-less models (no DOM, no layout): a Div's text change re-renders it and makes
+        # BokehJS recompute the layout of its whole root
+        self.counter = ColumnDataSource(data=_counter_data(0, {}), name="run_counter")
+        self.url_state = ColumnDataSource(data={"query": [to_query(self.setting)]},
+                                          name="url_state")  # fmt: skip
+        self.url_state.js_on_change("data", CustomJS(code=_URL_JS))
         sides = row(*(self._side_controls(s) for s in SIDES))
         shared = self._shared_controls()
         self.crane = crane_view.CraneView(self.doc, self._t_end())
@@ -122,9 +156,12 @@ class _Explorer:
         )
         controls = column(sides, shared, width=420)
         right = column(row(self.crane.layout, self._metrics_table()), plots)
-        self.doc.add_root(
-            column(header, self.status, row(controls, right), self.counter, self.url_state)
-        )
+        # two layout roots, shown one below the other: a new message re-lays out the first
+        # (header and status) only, never the plots
+        self.doc.add_root(column(header, self.status, name="head"))
+        self.doc.add_root(row(controls, right, name="body"))
+        for model in (self.ranges, self.counter, self.url_state):  # not referenced by a view
+            self.doc.add_root(model)
         self.doc.title = "telecrane explore"
         self._show_status(running=True)
 
@@ -230,39 +267,74 @@ class _Explorer:
 
     def _time_plots(self) -> Any:
         from bokeh.layouts import column, row
-        from bokeh.models import ColumnDataSource, Span
+        from bokeh.models import ColumnDataSource, CustomJS, CustomJSTickFormatter, Range1d, Span
         from bokeh.plotting import figure
 
         empty = {s: compute.SideView(s, "invalid", "") for s in SIDES}
         self.series = ColumnDataSource(data=compute.page_columns(empty), name="series")
+        self.targets = ColumnDataSource(data=compute.target_columns(empty), name="targets")
+        # one fixed time axis for all plots (0 .. t_end): a shared DataRange1d would be
+        # recomputed over every line of every plot by each plot on each redraw
+        t_end = self._t_end()
+        self.x_range = Range1d(0.0, t_end, reset_start=0.0, reset_end=t_end)
         outputs = {n for n, *_ in compute.OUTPUTS}
         figs = []
-        x_range = None
+        # the value ranges travel with the data as one small table (compute.plot_ranges)
+        # that a CustomJS applies in the browser before the plots paint: one message instead
+        # of four property changes per plot, and no second paint for a range BokehJS computed
+        y_ranges = {n: Range1d(0.0, 1.0, reset_start=0.0, reset_end=1.0) for n in compute.PLOTTED}
+        self.ranges = ColumnDataSource(data={"plot": [], "start": [], "end": []}, name="ranges")
+        apply_ranges = CustomJS(
+            args={"table": self.ranges, "names": list(y_ranges), "ranges": list(y_ranges.values())},
+            code=_RANGES_JS,
+        )  # fmt: skip
+        self.ranges.js_on_change("data", apply_ranges)
+        # and when the page has loaded the document: a first run that ended before the
+        # browser fetched the document arrives as its initial state, not as a change
+        self.doc.js_on_event("document_ready", apply_ranges)
         for name in compute.PLOTTED:
-            kw = {"x_range": x_range} if x_range is not None else {}
             f = figure(
                 title=_TITLES[name], width=360, height=210, tools="pan,box_zoom,wheel_zoom,"
                 "reset,save", x_axis_label="t [s]", name=f"plot_{name}",
-                toolbar_location="above", min_border_left=80, **kw,
+                toolbar_location="above", min_border_left=80, x_range=self.x_range,
+                y_range=y_ranges[name],
             )  # fmt: skip
-            # min_border_left: wider tick labels after a run do not change the frame's width,
-            # so a redraw is not a relayout of the page
-            x_range = x_range or f.x_range
+            # tick labels of one width (monospace, padded): new values do not resize the
+            # axis, so a redraw repaints the plot without recomputing the page's layout
+            f.yaxis.formatter = CustomJSTickFormatter(code=_TICK_JS)
+            f.yaxis.major_label_text_font = "monospace"
             for s in SIDES:
                 f.line(f"t_{s}", f"{name}_{s}", source=self.series, color=_COLORS[s],
-                       line_width=1.5, legend_label=f"controller {s.upper()}")  # fmt: skip
+                       line_width=1.5)  # fmt: skip
                 if name in outputs:
-                    f.line(f"t_{s}", f"{name}_target_{s}", source=self.series, color=_COLORS[s],
-                           line_dash="dashed", line_alpha=0.7, legend_label="target")  # fmt: skip
+                    f.line(f"t_{s}", f"{name}_target_{s}", source=self.targets, color=_COLORS[s],
+                           line_dash="dashed", line_alpha=0.7)  # fmt: skip
             f.toolbar.autohide = True
-            f.legend.visible = name == "phi"
-            f.legend.location = "bottom_right"
+            if name == "phi":
+                _legend(f)
             span = Span(location=0.0, dimension="height", line_color="gray", line_dash="dotted")
             f.add_layout(span)
             self.crane.slider.js_link("value", span, "location")
             figs.append(f)
+        self._hold_plots_during_redraw(figs)
         # rows of figures (a GridPlot nested in this layout collapses in Bokeh 3.9)
         return column(*(row(*figs[i : i + 3]) for i in range(0, len(figs), 3)))
+
+    def _hold_plots_during_redraw(self, figs: list[Any]) -> None:
+        """Paint each plot once per redraw, after the last of its messages has arrived.
+
+        Bokeh sends every changed property as its own websocket message, and the browser
+        paints between messages: without a hold, a plot would paint for the new series, then
+        again for its targets and its range. The series (the redraw's first change) holds
+        the plots' rendering in the browser; the counter and the status (its last) release it.
+        """
+        from bokeh.models import CustomJS
+
+        self.series.js_on_change("data", CustomJS(args={"plots": figs, "hold": True},
+                                                  code=_HOLD_JS))  # fmt: skip
+        release = CustomJS(args={"plots": figs, "hold": False}, code=_HOLD_JS)
+        self.counter.js_on_change("data", release)
+        self.status.js_on_change("text", release)
 
     # ---------------------------------------------------------------- callbacks
     def _t_end(self) -> float:
@@ -278,7 +350,9 @@ class _Explorer:
             return
         if key.endswith(".controller"):
             self._sync_side(key.partition(".")[0])
-        self._schedule()
+        # a released slider (value_throttled) is the end of a gesture: it runs at once;
+        # typed values and menus coalesce over the debounce
+        self._schedule(immediate=attr == "value_throttled")
 
     def _on_gain(self, side: str, i: int, attr: str, old: Any, new: Any) -> None:
         names = MAIN_GAINS[self.setting[f"{side}.controller"]]
@@ -286,16 +360,24 @@ class _Explorer:
             return
         self._on_widget(f"{side}.{names[i]}", attr, old, new)
 
-    def _schedule(self) -> None:
-        """Debounce: (re)start the short timer after which the latest setting runs."""
+    def _schedule(self, immediate: bool = False) -> None:
+        """Debounce: (re)start the short timer after which the latest setting runs.
+
+        ``immediate``: cancel the timer and run now (the runner still runs the latest
+        setting only, after the run in flight).
+        """
         self.url_errors = []
-        self.url_state.text = to_query(self.setting)
+        self.url_state.data = {"query": [to_query(self.setting)]}
         if self._timer is not None:
             try:
                 self.doc.remove_timeout_callback(self._timer)
             except ValueError:  # it has already fired
                 pass
-        self._timer = self.doc.add_timeout_callback(self._launch, DEBOUNCE_MS)
+            self._timer = None
+        if immediate:
+            self._launch()
+        else:
+            self._timer = self.doc.add_timeout_callback(self._launch, DEBOUNCE_MS)
 
     def _launch(self) -> None:
         self._timer = None
@@ -319,8 +401,18 @@ class _Explorer:
         self.views = views
         self.doc.hold("combine")
         try:
-            self.series.data = compute.page_columns(views)
+            series, targets = compute.page_columns(views), compute.target_columns(views)
+            self.series.data = series
+            self.targets.data = targets
+            ranges = compute.plot_ranges(series, targets)
+            self.ranges.data = {
+                "plot": list(ranges),
+                "start": [lo for lo, _ in ranges.values()],
+                "end": [hi for _, hi in ranges.values()],
+            }
             t_end = float(setting["t_end"])
+            if self.x_range.reset_end != t_end:
+                self.x_range.update(start=0.0, end=t_end, reset_start=0.0, reset_end=t_end)
             self.metrics.data = compute.metric_rows(views)
             self.toml.data = {
                 k: [v]
@@ -328,7 +420,7 @@ class _Explorer:
                 for k, v in ((s, views[s].toml), (f"{s}_name", f"telecrane-explore-{s}.toml"))
             }
             self.crane.update(views, t_end)
-            self.counter.text = str(int(self.counter.text) + 1)
+            self.counter.data = _counter_data(self.counter.data["runs"][0] + 1, views)
             self._show_status()
         except Exception as exc:  # a redraw that fails is a bug: one line, never a blank page
             logging.getLogger("telecrane.explore").exception("explore: the redraw failed")
@@ -355,6 +447,34 @@ class _Explorer:
         if running:
             lines.append("<i>running ...</i>")
         self.status.text = "<br>".join(lines)
+
+
+def _legend(fig: Any) -> None:
+    """The legend of the first plot, drawn from glyphs of their own (without data).
+
+    A legend item that names a plotted line re-renders (rebuilds its DOM) whenever the
+    line's data change; these stand-ins never change, so the legend is built once.
+    """
+    from bokeh.models import ColumnDataSource
+
+    blank = ColumnDataSource(
+        data={"x": [math.nan], "y": [math.nan]}
+    )  # one row: drawn in the legend
+    for s in SIDES:
+        fig.line("x", "y", source=blank, color=_COLORS[s], line_width=1.5,
+                 legend_label=f"controller {s.upper()}")  # fmt: skip
+    fig.line("x", "y", source=blank, color="#555555", line_dash="dashed", line_alpha=0.7,
+             legend_label="target")  # fmt: skip
+    fig.legend.location = "bottom_right"
+
+
+def _counter_data(runs: int, views: Any) -> dict[str, list]:
+    """``run_counter``: the number of redraws and each side's run time [s] (NaN: none)."""
+    out: dict[str, list] = {"runs": [runs]}
+    for s in SIDES:
+        v = views.get(s)
+        out[f"seconds_{s}"] = [float(v.seconds) if v is not None else math.nan]
+    return out
 
 
 def app(doc: Any) -> None:

@@ -9,7 +9,7 @@ have switched off (:data:`CHROMIUM_ARGS`).
 The page is read through BokehJS (``Bokeh.documents[0].get_model_by_name(...)``): the named
 models listed in :mod:`telecrane.explore.app`. ``run_counter`` grows by one in the same
 combined document change that redraws the plots, so "the plots are redrawn" is "the counter
-moved, then one animation frame passed".
+moved and every plot has painted since".
 """
 
 from __future__ import annotations
@@ -33,6 +33,7 @@ __all__ = [
     "drag_slider",
     "free_port",
     "launch_chromium",
+    "measure_releases",
     "model_data",
     "model_text",
     "run_count",
@@ -75,6 +76,7 @@ class ExplorerProcess:
         self.proc: subprocess.Popen | None = None
         self.log: list[str] = []
         self._lines: queue.Queue[str] = queue.Queue()
+        self._reader: threading.Thread | None = None
 
     def _read(self) -> None:
         assert self.proc is not None and self.proc.stdout is not None
@@ -89,7 +91,8 @@ class ExplorerProcess:
             [*cmd, "--no-browser"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
             text=True, env=env,
         )  # fmt: skip
-        threading.Thread(target=self._read, daemon=True).start()
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
         deadline = time.monotonic() + self.start_timeout
         while time.monotonic() < deadline:
             try:
@@ -116,6 +119,10 @@ class ExplorerProcess:
             except subprocess.TimeoutExpired:
                 self.proc.kill()
                 self.proc.wait(timeout=10)
+        if self._reader is not None:
+            self._reader.join(timeout=10)  # it ends at the pipe's end of file
+        if self.proc.stdout is not None:
+            self.proc.stdout.close()
         self.proc = None
 
 
@@ -143,25 +150,103 @@ def model_text(page: Any, name: str) -> str | None:
 
 def run_count(page: Any) -> int:
     """How many redraws the page has had (its ``run_counter``; 0 before the first)."""
-    text = model_text(page, "run_counter")
-    return int(text) if text else 0
+    model = _MODEL.format(name="run_counter")
+    js = f"() => {{ const m = window.Bokeh && {model}; return m ? m.data.runs[0] : 0; }}"
+    return int(page.evaluate(js))
+
+
+# Waits in the page. The counter model is looked up once, then read at each animation frame
+# (a lookup by name at every frame would itself load the page). The end of every plot paint is
+# recorded by wrapping the plot views' ``_actual_paint`` (BokehJS throttles paints to one
+# animation frame, and a deferred paint can land a frame later); the wait returns the end of
+# the last paint after the counter moved, once no plot has painted for three frames.
+_WAIT_JS = """async (n) => {
+  const frame = () => new Promise(r => requestAnimationFrame(r));
+  let m = null;
+  while (!(m && m.data.runs[0] >= n)) {
+    if (m === null && window.Bokeh && Bokeh.documents.length) {
+      m = Bokeh.documents[0].get_model_by_name("run_counter");
+    }
+    await frame();
+  }
+  const changed = performance.now();
+  const seen = new Set();
+  const wrap = (v) => {
+    if (v == null || seen.has(v)) { return; }
+    seen.add(v);
+    const proto = Object.getPrototypeOf(v);
+    if (typeof v._actual_paint === "function" && !proto.__tcWrapped) {
+      const paint = proto._actual_paint;
+      proto._actual_paint = function (...args) {
+        const out = paint.apply(this, args);
+        window.__tcPainted = performance.now();
+        return out;
+      };
+      proto.__tcWrapped = true;
+    }
+    for (const c of (v.child_views ?? [])) { wrap(c); }
+  };
+  for (const root of Bokeh.index) { wrap(root); }
+  let quiet = 0, last = window.__tcPainted ?? 0;
+  while (quiet < 3) {
+    await frame();
+    const now = window.__tcPainted ?? 0;
+    quiet = now === last ? quiet + 1 : 0;
+    last = now;
+  }
+  return Math.max(changed, last);
+}"""
 
 
 def wait_for_runs(page: Any, count: int, timeout: float) -> float:
-    """Wait until the page has had ``count`` redraws and one more animation frame.
+    """Wait until the page has had ``count`` redraws and every plot has painted them.
 
-    Returns the page's ``performance.now()`` at that frame [ms] (the plots are drawn by then).
+    Returns the page's ``performance.now()`` at the end of the last plot paint after the
+    counter moved [ms] (the moment the redrawn plots are on the canvas). Raises
+    ``TimeoutError`` after ``timeout`` s.
     """
-    js = (
-        "async (n) => { const count = () => { const m = window.Bokeh && "
-        + _MODEL.format(name="run_counter")
-        + "; return m ? parseInt(m.text) : 0; };"
-        " while (count() < n) { await new Promise(r => requestAnimationFrame(r)); }"
-        " await new Promise(r => requestAnimationFrame(r));"
-        " return performance.now(); }"
-    )
     page.set_default_timeout(timeout * 1000)
-    return float(page.evaluate(js, count))
+    ms = int(timeout * 1000)
+    js = (
+        "async ([n, ms]) => { const wait = " + _WAIT_JS + "; return await Promise.race([wait(n),"
+        " new Promise((_, no) => setTimeout(() => no(new Error('timeout: ' + ms + ' ms')),"
+        " ms))]); }"
+    )
+    try:
+        return float(page.evaluate(js, [count, ms]))
+    except Exception as exc:
+        if "timeout: " in str(exc):
+            raise TimeoutError(
+                f"the page did not reach {count} redraws within {timeout:g} s"
+            ) from exc
+        raise
+
+
+def measure_releases(
+    page: Any, tag: str = "unc_mp", dx: float = 40.0, repeat: int = 5, timeout: float = 120.0
+) -> list[dict[str, float]]:
+    """Drag the slider ``tc-<tag>`` ``repeat`` times (alternately by +``dx`` and -``dx`` px).
+
+    Returns one dict per release: ``value`` (the slider's value after it), ``latency`` [s]
+    (the ``mouseup`` to the end of the last plot paint of the redraw, page clock) and
+    ``seconds_a``/``seconds_b`` (each side's run on the server [s], from ``run_counter``).
+    """
+    out = []
+    for i in range(repeat):
+        n = run_count(page)
+        released = drag_slider(page, tag, dx if i % 2 == 0 else -dx)
+        drawn = wait_for_runs(page, n + 1, timeout)
+        row = model_data(page, "run_counter", ["seconds_a", "seconds_b"])
+        value = page.evaluate(f"() => Bokeh.documents[0].get_model_by_name({tag!r}).value")
+        out.append(
+            {
+                "value": float(value),
+                "latency": (drawn - released) / 1000.0,
+                "seconds_a": float(row["seconds_a"][0]),
+                "seconds_b": float(row["seconds_b"][0]),
+            }
+        )
+    return out
 
 
 def model_data(page: Any, name: str, columns: list[str]) -> dict[str, list]:

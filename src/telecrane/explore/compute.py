@@ -2,7 +2,7 @@
 
 Everything here is plain Python and NumPy (no Bokeh), so it is tested without a browser and
 runs in worker threads: :func:`run_side` builds the scenario of a side, calls the compiled
-:func:`telecrane.simulate.simulate` (the fused numba loops release the GIL, so sides A and B
+:func:`telecrane.simulation.simulate` (the fused numba loops release the GIL, so sides A and B
 run in parallel, :func:`run_pair`) and turns the result into a :class:`SideView`.
 
 Plots get a min/max decimation of the 45 001 samples (:func:`decimate_minmax`): each bucket of
@@ -33,15 +33,18 @@ __all__ = [
     "MAX_BUCKETS",
     "OUTPUTS",
     "PLOTTED",
+    "RANGE_PADDING",
     "LatestRunner",
     "SideView",
     "crane_frames",
     "decimate_minmax",
     "metric_rows",
     "page_columns",
+    "plot_ranges",
     "run_pair",
     "run_side",
     "scenario_toml",
+    "target_columns",
 ]
 
 _LOG = logging.getLogger("telecrane.explore")
@@ -192,7 +195,7 @@ def run_side(setting: Mapping[str, Any], side: str) -> SideView:
         :data:`OUTPUTS`), metrics frames, crane frames and the scenario's TOML text.
     """
     from telecrane.explore.settings import scenario_for
-    from telecrane.simulate import simulate
+    from telecrane.simulation import simulate
 
     t0 = time.perf_counter()
     ctrl = str(setting.get(f"{side}.controller", ""))
@@ -201,7 +204,9 @@ def run_side(setting: Mapping[str, Any], side: str) -> SideView:
     except (ConfigError, ValueError, TypeError) as exc:
         return SideView(side, "invalid", str(exc), controller=ctrl)
     try:
-        res = simulate(scn)
+        # mismatch=False: the page never shows result.H (the lumped mismatch), so its extra
+        # compiled pass over the samples is skipped; every other number is the same
+        res = simulate(scn, mismatch=False)
     except (ConfigError, ValueError) as exc:
         return SideView(side, "invalid", str(exc), scenario=scn)
     except Exception as exc:  # a page never shows a traceback
@@ -264,24 +269,69 @@ def run_pair(setting: Mapping[str, Any]) -> dict[str, SideView]:
 def page_columns(views: Mapping[str, SideView]) -> dict[str, np.ndarray]:
     """All plotted columns of all sides in one table (one data source: one redraw per run).
 
-    Columns ``t_<side>``, ``<name>_<side>`` for every name of :data:`PLOTTED` and
-    ``<name>_target_<side>`` (constant) for the five outputs. Sides of different lengths (a
-    diverged run) are padded with NaN, where a line simply stops.
+    Columns ``t_<side>`` and ``<name>_<side>`` for every name of :data:`PLOTTED`. Sides of
+    different lengths (a diverged run) are padded with NaN, where a line simply stops. The
+    targets are in :func:`target_columns` (two points per line, not one per sample).
     """
     length = max([2, *(v.series["t"].size for v in views.values() if v.series)])
     out: dict[str, np.ndarray] = {}
     for side, view in views.items():
-        names = ("t", *PLOTTED)
-        for name in names:
+        for name in ("t", *PLOTTED):
             col = np.full(length, np.nan)
             if view.series:
                 col[: view.series[name].size] = view.series[name]
             out[f"{name}_{side}"] = col
+    return out
+
+
+def target_columns(views: Mapping[str, SideView]) -> dict[str, np.ndarray]:
+    """The dashed target lines: two points per side and output, at the first and last time.
+
+    Columns ``t_<side>`` (the first and the last plotted time) and ``<name>_target_<side>``
+    (the constant target, display units) for the five outputs; NaN for a side without samples.
+    """
+    out: dict[str, np.ndarray] = {}
+    for side, view in views.items():
+        has = bool(view.series) and view.series["t"].size > 0
+        t = view.series["t"] if has else None
+        out[f"t_{side}"] = np.array([t[0], t[-1]]) if has else np.full(2, np.nan)
         for name, *_ in OUTPUTS:
-            col = np.full(length, np.nan)
-            if view.series:
-                col[: view.series["t"].size] = view.targets[name]
-            out[f"{name}_target_{side}"] = col
+            out[f"{name}_target_{side}"] = np.full(2, view.targets[name] if has else np.nan)
+    return out
+
+
+#: Padding of a plot's value range on either side, as a fraction of the data's span.
+RANGE_PADDING = 0.05
+
+
+def plot_ranges(
+    series: Mapping[str, np.ndarray], targets: Mapping[str, np.ndarray]
+) -> dict[str, tuple[float, float]]:
+    """The value range of each plot of :data:`PLOTTED`, from every line drawn on it.
+
+    ``series`` are the columns of :func:`page_columns`, ``targets`` those of
+    :func:`target_columns`. The range spans the finite values of both sides (and the targets of
+    an output) padded by :data:`RANGE_PADDING` of the span on either side; a flat line gets
+    +-1 around its value (+-5 % of it when that is larger), and a plot without a finite
+    value gets (0, 1). Computed once on the server, the page sets it with the data, so the
+    browser neither rescans every line nor paints the plot a second time for a new range.
+    """
+    sides = sorted({k.rpartition("_")[2] for k in series if k.startswith("t_")})
+    out: dict[str, tuple[float, float]] = {}
+    for name in PLOTTED:
+        cols = [series[f"{name}_{s}"] for s in sides]
+        cols += [targets[k] for k in (f"{name}_target_{s}" for s in sides) if k in targets]
+        vals = np.concatenate([np.asarray(c, dtype=float) for c in cols]) if cols else np.zeros(0)
+        vals = vals[np.isfinite(vals)]
+        if vals.size == 0:
+            out[name] = (0.0, 1.0)
+            continue
+        lo, hi = float(vals.min()), float(vals.max())
+        if hi - lo > 1e-12 * max(1.0, abs(lo), abs(hi)):
+            pad = RANGE_PADDING * (hi - lo)
+        else:
+            pad = max(1.0, 0.05 * abs(lo))
+        out[name] = (lo - pad, hi + pad)
     return out
 
 

@@ -157,6 +157,9 @@ class CraneView:
         self.slider.js_on_change("value", pick)
         for s in SIDES:
             self.sources[s]["frames"].js_on_change("data", pick)
+        # frames of a first run that ended before the page fetched the document are its
+        # initial state, not a change: pick once the document is ready too
+        doc.js_on_event("document_ready", pick)
         self.play.js_on_change("active", CustomJS(
             args={"slider": self.slider, "steps": _PLAY_STEPS, "ms": _PLAY_MS}, code=_PLAY_JS
         ))  # fmt: skip
@@ -173,14 +176,21 @@ class CraneView:
             xy = view.crane_xy if view is not None else None
             if xy is None or view.scenario is None:
                 src["frames"].data = {"x": np.zeros(0), "y": np.zeros(0)}
-                src["ghost"].data = _empty()
-                src["drum"].data = {"x": [], "y": [], "r": []}
+                _set_if_changed(src["ghost"], _empty())
+                _set_if_changed(src["drum"], {"x": [], "y": [], "r": []})
                 continue
             src["frames"].data = {"x": xy[:, :, 0].ravel(), "y": xy[:, :, 1].ravel()}
             plant = view.scenario.plant
             ref = view.result.ref
             if all(map(math.isfinite, ref)):
-                src["ghost"].data = crane_shapes(plant, ref, _GHOST)
+                _set_if_changed(src["ghost"], crane_shapes(plant, ref, _GHOST))
             from telecrane.crane.geometry import DRUM_CENTRE
 
-            src["drum"].data = {"x": [DRUM_CENTRE[0]], "y": [DRUM_CENTRE[1]], "r": [plant.Rh]}
+            drum = {"x": [DRUM_CENTRE[0]], "y": [DRUM_CENTRE[1]], "r": [plant.Rh]}
+            _set_if_changed(src["drum"], drum)
+
+
+def _set_if_changed(source: Any, data: dict[str, list]) -> None:
+    """Replace ``source.data`` only if it differs (an unchanged shape is not sent again)."""
+    if dict(source.data) != data:
+        source.data = data

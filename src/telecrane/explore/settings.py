@@ -154,12 +154,12 @@ def default_setting() -> dict[str, Any]:
 
 # ------------------------------------------------------------------------ values and text
 def format_gains(values: tuple[float, ...]) -> str:
-    """``(0.9, 0.35, 0.6)`` -> ``"0.9, 0.35, 0.6"`` (shortest round-trip repr of each)."""
+    """``(1.5, 0.25, 2.0)`` -> ``"1.5, 0.25, 2.0"`` (shortest round-trip repr of each)."""
     return ", ".join(repr(float(v)) for v in values)
 
 
 def parse_gains(key: str, text: str) -> tuple[float, ...]:
-    """``"0.9, 0.35, 0.6"`` -> a tuple of finite floats; a bad entry is a ConfigError."""
+    """``"1.5, 0.25, 2.0"`` -> a tuple of finite floats; a bad entry is a ConfigError."""
     parts = [p.strip() for p in str(text).replace(";", ",").split(",") if p.strip()]
     try:
         vals = tuple(float(p) for p in parts)

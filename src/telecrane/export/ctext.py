@@ -85,7 +85,7 @@ def stream_mem_size(stream: Any) -> int:
 
     ``c (2 + n_buf) + cs n_exp (1 + moment)``: f0, fprev, the ring (fast: ``lag`` rows) or the
     whole history (exact: ``n_max`` rows), and the exponential sums U (and V) in rows of
-    ``cs`` = c rounded up to even (tc_stream.c sweeps channel pairs).
+    ``cs`` = c rounded up to even (tc_stream.c sweeps blocks of 4 and 2 channels).
     """
     p = stream.params
     c = int(p.n_channels)
@@ -149,6 +149,11 @@ def stream_block(prefix: str, stream: Any) -> tuple[str, str, str]:
         raise ConfigError(
             f"export c: a stream of {p.n_channels} channels; the C streams take at most "
             f"{MAX_CHANNELS} (TC_STREAM_MAX_CHANNELS of tc_stream.h)."
+        )
+    if p.moment and p.lag != 2:  # tc_stream.c writes L dl g as (dl g) + (dl g)
+        raise ConfigError(
+            f"export c: a first-moment stream with lag {p.lag}; tc_stream.c takes lag 2 (the "
+            "product-trapezoidal rule); this is a bug of the C export."
         )
     rule, order, binom = _start_rule(stream)
     _check_start(stream, rule, order, binom)

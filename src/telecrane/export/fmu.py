@@ -1,15 +1,19 @@
-"""FMI 2.0 co-simulation FMUs of the crane, its controller and the closed loop (issue 12, part 2).
+"""FMI 2.0 and 3.0 co-simulation FMUs of the crane, its controller and the closed loop (issue 12).
 
 :func:`build_fmu` writes one ``.fmu`` (a zip) for a :class:`telecrane.scenario.Scenario`::
 
     modelDescription.xml                 variables, units, start values (fmu_model.py)
-    sources/*.c, *.h                     every C source: a source FMU (<SourceFiles> listed)
+    sources/*.c, *.h                     every C source: a source FMU (FMI 2.0: <SourceFiles>
+                                         listed; FMI 3.0: sources/buildDescription.xml)
     binaries/linux64/<id>.so             the same sources built here with the C compiler
+                                         (FMI 3.0: binaries/x86_64-linux/<id>.so)
     resources/scenario.toml              the resolved scenario of the start values (it rebuilds
                                          the FMU: telecrane export fmu ... scenario.toml)
 
 The C code: ``csrc/fmi2_cs.c`` (the generic FMI 2.0 wrapper, its declarations in
-``csrc/tc_fmi2.h``, written from the standard), ``csrc/tc_fmu_params.[ch]`` (parameters ->
+``csrc/tc_fmi2.h``, written from the standard) or ``csrc/fmi3_cs.c`` and
+``csrc/fmi3_unsupported.c`` (FMI 3.0, declarations in ``csrc/tc_fmi3.h``), on the same model
+interface ``csrc/tc_fmu_model.h``; ``csrc/tc_fmu_params.[ch]`` (parameters ->
 packed vectors, initial equilibrium, holding inputs), ``csrc/tc_fmu_parts.h`` (plant and
 controller halves) and one model file per kind (``fmu_plant.c``, ``fmu_controller.c``,
 ``fmu_closed_loop.c``); the crane (``tc_crane.[ch]``), wind, faults and RK4 (``tc_plant.[ch]``)
@@ -18,15 +22,16 @@ and the control laws (:func:`telecrane.export.c_controller.generate`) are those 
 
 Numerics: the plant FMU splits a communication step H into ``ceil(H / h)`` equal classical RK4
 steps with the inputs held (so H = h = 1 ms is exactly one step of telecrane's sampled-data
-simulation, :func:`telecrane.plant.rk4_step_nb`); the controller FMU steps its law once per
-communication step, which must equal the law's period Ts; the closed-loop FMU runs the loop of
-:func:`telecrane.simulate.simulate` inside (law at ``t_k = k Ts``, input held, ``Ts / h`` RK4
-substeps), any communication step that is a multiple of Ts.
+simulation, :func:`telecrane.simulation.plant.rk4_step_nb`); the controller FMU steps its law
+once per communication step, which must equal the law's period Ts; the closed-loop FMU runs
+the loop of :func:`telecrane.simulation.simulate` inside (law at ``t_k = k Ts``, input held,
+``Ts / h`` RK4 substeps), any communication step that is a multiple of Ts.
 """
 
 from __future__ import annotations
 
 import hashlib
+import platform
 import shutil
 import sys
 import tempfile
@@ -37,11 +42,22 @@ from typing import Any
 
 from telecrane.export.build import STRICT_FLAGS, build_shared, csrc_dir
 from telecrane.export.fmu_model import KINDS, variables
-from telecrane.export.fmu_xml import model_description_xml, vars_header
+from telecrane.export.fmu_xml import (
+    build_description_xml3,
+    model_description_xml,
+    model_description_xml3,
+    vars_header,
+)
 
-__all__ = ["KINDS", "build_fmu", "platform_dir"]
+__all__ = ["FMI_VERSIONS", "KINDS", "build_fmu", "platform_dir"]
 
-_COMMON = ("tc_fmi2.h", "tc_fmu_model.h", "tc_fmu_parts.h", "fmi2_cs.c")
+#: The FMI versions :func:`build_fmu` writes.
+FMI_VERSIONS = (2, 3)
+#: The FMI layer per version (the rest of the sources are shared).
+_COMMON = {
+    2: ("tc_fmi2.h", "tc_fmu_model.h", "tc_fmu_parts.h", "fmi2_cs.c"),
+    3: ("tc_fmi3.h", "tc_fmu_model.h", "tc_fmu_parts.h", "fmi3_cs.c", "fmi3_unsupported.c"),
+}
 _PLANT = (
     "tc_real.h",
     "tc_crane.h",
@@ -63,16 +79,25 @@ _HIDDEN = () if sys.platform.startswith("win") else ("-fvisibility=hidden",)
 _ZIP_TIME = (2020, 1, 1, 0, 0, 0)
 
 
-def platform_dir() -> tuple[str, str]:
-    """(FMI platform folder, shared-library suffix) of this machine, e.g. ("linux64", ".so")."""
+def platform_dir(fmi_version: int = 2) -> tuple[str, str]:
+    """(FMI platform folder, shared-library suffix) of this machine.
+
+    FMI 2.0: e.g. ("linux64", ".so"); FMI 3.0: the platform tuple, e.g. ("x86_64-linux", ".so").
+    """
     bits = "64" if sys.maxsize > 2**32 else "32"
     if sys.platform.startswith("linux"):
-        return f"linux{bits}", ".so"
-    if sys.platform == "darwin":
-        return f"darwin{bits}", ".dylib"
-    if sys.platform.startswith("win"):
-        return f"win{bits}", ".dll"
-    raise RuntimeError(f"FMU binaries: unsupported platform {sys.platform!r}.")
+        system, old, suffix = "linux", f"linux{bits}", ".so"
+    elif sys.platform == "darwin":
+        system, old, suffix = "darwin", f"darwin{bits}", ".dylib"
+    elif sys.platform.startswith("win"):
+        system, old, suffix = "windows", f"win{bits}", ".dll"
+    else:
+        raise RuntimeError(f"FMU binaries: unsupported platform {sys.platform!r}.")
+    if fmi_version == 2:
+        return old, suffix
+    machine = platform.machine().lower()
+    arch = {"amd64": "x86_64", "x64": "x86_64", "arm64": "aarch64", "i686": "x86", "i386": "x86"}
+    return f"{arch.get(machine, machine)}-{system}", suffix
 
 
 def _controller_sources(scn: Any, where: Path) -> tuple[str, list[Path]]:
@@ -111,8 +136,46 @@ def _describe(scn: Any, kind: str) -> str:
     return f"telecrane: the crane under the sampled control law {law}, Ts = {scn.Ts:g} s"
 
 
-def build_fmu(scn: Any = None, what: str = "plant", out: Path | str = "crane.fmu") -> Path:
-    """Write an FMI 2.0 co-simulation FMU of ``what`` for the scenario ``scn``.
+def _sources(scn: Any, what: str, src: Path, fmi_version: int) -> str | None:
+    """Copy every C source of the FMU into ``src``; return the law's header (None: plant)."""
+    names = list(_COMMON[fmi_version]) + ([] if what == "controller" else list(_PLANT))
+    for name in [*names, _MODEL_FILE[what]]:
+        shutil.copyfile(csrc_dir() / name, src / name)
+    if what == "plant":
+        return None
+    gen = src.parent / "law"
+    gen.mkdir()
+    ctrl_header, law = _controller_sources(scn, gen)
+    for f in law:
+        if not (src / f.name).exists():
+            shutil.copyfile(f, src / f.name)
+    return ctrl_header
+
+
+def _description(scn: Any, vs: list, what: str, ident: str, guid: str, c_files: list[str],
+                 fmi_version: int) -> tuple[str, list[tuple[str, bytes]]]:  # fmt: skip
+    """(modelDescription.xml, extra archive entries: FMI 3.0's sources/buildDescription.xml)."""
+    from telecrane import __version__
+
+    common = {
+        "model_identifier": ident,
+        "description": _describe(scn, what),
+        "t_end": scn.t_end,
+        "step": scn.Ts,
+        "version": __version__,
+    }
+    if fmi_version == 2:
+        return model_description_xml(vs, guid=guid, sources=c_files, **common), []
+    build = build_description_xml3(ident, c_files)
+    return model_description_xml3(vs, token=guid, **common), [
+        ("sources/buildDescription.xml", build.encode())
+    ]
+
+
+def build_fmu(
+    scn: Any = None, what: str = "plant", out: Path | str = "crane.fmu", fmi_version: int = 2
+) -> Path:
+    """Write an FMI 2.0 (or 3.0) co-simulation FMU of ``what`` for the scenario ``scn``.
 
     Parameters
     ----------
@@ -126,6 +189,9 @@ def build_fmu(scn: Any = None, what: str = "plant", out: Path | str = "crane.fmu
         ``"plant"``, ``"controller"`` or ``"closed-loop"``.
     out
         Path of the ``.fmu`` to write (its folder must exist).
+    fmi_version
+        2 (FMI 2.0, default) or 3 (FMI 3.0: the same variables and C model behind the FMI 3.0
+        functions of ``csrc/fmi3_cs.c``).
 
     Returns
     -------
@@ -135,16 +201,17 @@ def build_fmu(scn: Any = None, what: str = "plant", out: Path | str = "crane.fmu
     Raises
     ------
     telecrane.errors.ConfigError
-        If ``what`` or ``out`` is not valid.
+        If ``what``, ``out`` or ``fmi_version`` is not valid.
     telecrane.export.build.CCompilerError
         If no C compiler is found or the build fails.
     """
-    from telecrane import __version__
     from telecrane.config import dump_scenario
     from telecrane.errors import ConfigError
 
     if what not in KINDS:
         raise ConfigError(f"FMU kind: expected one of {', '.join(KINDS)}, got {what!r}.")
+    if fmi_version not in FMI_VERSIONS:
+        raise ConfigError(f"FMI version: expected 2 or 3, got {fmi_version!r}.")
     out = Path(out)
     if out.suffix != ".fmu":
         raise ConfigError(f"FMU path: expected a file name ending in .fmu, got {str(out)!r}.")
@@ -156,21 +223,11 @@ def build_fmu(scn: Any = None, what: str = "plant", out: Path | str = "crane.fmu
         scn = paper_scenario()
     vs = variables(scn, what)
     ident = _identifier(scn, what)
-    plat, suffix = platform_dir()
+    plat, suffix = platform_dir(fmi_version)
     with tempfile.TemporaryDirectory(prefix="telecrane-fmu-") as tmp:
         src = Path(tmp) / "sources"
         src.mkdir()
-        names = list(_COMMON) + ([] if what == "controller" else list(_PLANT))
-        for name in [*names, _MODEL_FILE[what]]:
-            shutil.copyfile(csrc_dir() / name, src / name)
-        ctrl_header = None
-        if what != "plant":
-            gen = Path(tmp) / "law"
-            gen.mkdir()
-            ctrl_header, law = _controller_sources(scn, gen)
-            for f in law:
-                if not (src / f.name).exists():
-                    shutil.copyfile(f, src / f.name)
+        ctrl_header = _sources(scn, what, src, fmi_version)
         c_files = sorted(f.name for f in src.iterdir() if f.suffix == ".c")
         digest = hashlib.sha256(repr(vs).encode())
         for f in sorted(src.iterdir()):
@@ -179,16 +236,7 @@ def build_fmu(scn: Any = None, what: str = "plant", out: Path | str = "crane.fmu
         (src / "tc_fmu_vars.h").write_text(
             vars_header(vs, guid=guid, model_identifier=ident, Ts=scn.Ts, ctrl_header=ctrl_header)
         )
-        xml = model_description_xml(
-            vs,
-            model_identifier=ident,
-            description=_describe(scn, what),
-            guid=guid,
-            sources=c_files,
-            t_end=scn.t_end,
-            step=scn.Ts,
-            version=__version__,
-        )
+        xml, extra = _description(scn, vs, what, ident, guid, c_files, fmi_version)
         lib = Path(tmp) / f"{ident}{suffix}"
         build_shared(
             [src / f for f in c_files],
@@ -198,6 +246,7 @@ def build_fmu(scn: Any = None, what: str = "plant", out: Path | str = "crane.fmu
         )
         entries: list[tuple[str, bytes]] = [("modelDescription.xml", xml.encode())]
         entries += [(f"sources/{f.name}", f.read_bytes()) for f in sorted(src.iterdir())]
+        entries += extra
         entries.append((f"binaries/{plat}/{ident}{suffix}", lib.read_bytes()))
         toml = dump_scenario(scn, Path(tmp) / "scenario.toml", f"start values of {ident}.fmu")
         entries.append(("resources/scenario.toml", toml.read_bytes()))

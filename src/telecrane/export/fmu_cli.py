@@ -5,6 +5,7 @@ Examples::
     telecrane export fmu --what plant --out crane.fmu
     telecrane export fmu --what controller --controller nfoc --alpha 0.9 --out nfoc.fmu
     telecrane export fmu --what closed-loop my_scenario.toml --out loop.fmu
+    telecrane export fmu --what plant --fmi-version 3 --out crane3.fmu
 
 :func:`register` adds ``fmu`` to the subparsers of ``telecrane export``
 (:mod:`telecrane.commands.export`); heavy imports happen in :func:`run`. The scenario is
@@ -26,12 +27,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``fmu`` subcommand (with ``func=run``) to the ``export`` subparsers."""
     p = subparsers.add_parser(
         "fmu",
-        help="write an FMI 2.0 co-simulation FMU of the plant, a controller or the closed loop",
+        help="write an FMI 2.0 or 3.0 co-simulation FMU of the plant, a controller or the loop",
         description=(
-            "Write an FMI 2.0 co-simulation FMU (sources inside and a binary for this "
-            "platform) of the crane plant, of a controller or of the closed loop, with start "
-            "values from SCENARIO.toml or the paper's scenario. Exit status 0: written, "
-            "2: usage or configuration error."
+            "Write an FMI 2.0 (or, with --fmi-version 3, FMI 3.0) co-simulation FMU (sources "
+            "inside and a binary for this platform) of the crane plant, of a controller or of "
+            "the closed loop, with start values from SCENARIO.toml or the paper's scenario. "
+            "Exit status 0: written, 2: usage or configuration error."
         ),
     )
     p.add_argument(
@@ -57,6 +58,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="horizon [s] of the law's tables (45)",
     )
     p.add_argument("--ts", dest="Ts", type=float, default=None, help="controller period [s] (1e-3)")
+    p.add_argument(
+        "--fmi-version",
+        dest="fmi_version",
+        default="2",
+        metavar="{2,3}",
+        help="FMI 2.0 (default) or FMI 3.0 co-simulation",
+    )
     p.add_argument("--force", action="store_true", help="overwrite an existing FILE.fmu")
     p.set_defaults(func=run)
 
@@ -70,6 +78,9 @@ def run(args: argparse.Namespace) -> int:
 
     if args.what not in KINDS:
         raise ConfigError(f"--what: expected one of {', '.join(KINDS)}, got {args.what!r}.")
+    if args.fmi_version not in ("2", "3"):
+        raise ConfigError(f"--fmi-version: expected 2 or 3, got {args.fmi_version!r}.")
+    version = int(args.fmi_version)
     out = Path(args.out)
     if out.suffix != ".fmu":
         raise ConfigError(f"--out: expected a file name ending in .fmu, got {args.out!r}.")
@@ -79,9 +90,9 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--out: the folder {str(out.parent)!r} does not exist; create it.")
     scn = _scenario(args)
     try:
-        path = build_fmu(scn, args.what, out)
+        path = build_fmu(scn, args.what, out, fmi_version=version)
     except CCompilerError as exc:
         first = str(exc).splitlines()[0]
         raise ConfigError(f"cannot build the FMU binary: {first}") from exc
-    print(f"wrote {path} ({args.what} FMU of scenario {scn.name!r}, FMI 2.0 co-simulation)")
+    print(f"wrote {path} ({args.what} FMU of scenario {scn.name!r}, FMI {version}.0 co-simulation)")
     return 0

@@ -1,9 +1,9 @@
 """The variables of the telecrane FMUs: one table per kind, with start values from a scenario.
 
 One table per FMU kind (:func:`variables`) is the single source of the ``modelDescription.xml``
-and of the C header ``tc_fmu_vars.h`` that the generic FMI wrapper ``csrc/fmi2_cs.c`` compiles
-with (both written by :mod:`telecrane.export.fmu_xml`): value references, causality,
-start values and the C names of the variable blocks the model code reads
+and of the C header ``tc_fmu_vars.h`` that the generic FMI wrappers ``csrc/fmi2_cs.c`` and
+``csrc/fmi3_cs.c`` compile with (both written by :mod:`telecrane.export.fmu_xml`): value
+references, causality, start values and the C names of the variable blocks the model code reads
 (``TC_VR_CRANE``, ``TC_VR_X``, ...). Start values come from a :class:`telecrane.scenario.Scenario`;
 the descriptions and units of the Table 1 values, the wind and the faults are read from the
 field docstrings of :class:`~telecrane.crane.params.CraneParams`,
@@ -67,7 +67,7 @@ _OPTIONS = (
     (
         "b2_corrected",
         "b2_corrected",
-        "b2 with the Lagrange coefficient 2 (mp + mt) q (spec item 1; "
+        "b2 with the Lagrange coefficient 2 (mp + mt) q (docs/model.md#item-1; "
         "false: the printed 2 mt + mp)",
     ),
     (
@@ -84,7 +84,7 @@ _OPTIONS = (
     (
         "wind_map_geometric",
         "wind_map",
-        "geometric wind map (spec item 24; false: the printed one of eqs. 2-5)",
+        "geometric wind map (docs/model.md#item-24; false: the printed one of eqs. 2-5)",
     ),
 )
 _SECTIONS = ("base", "top", "payload")
@@ -349,7 +349,7 @@ def _plant_params(scn: Any) -> list[FmuVariable]:
         _bool(
             "fault_efficiency80",
             faults.luff_fault_mode == "efficiency80",
-            "luffing fault read as a loss of fault_luff_loss of Fl (spec item 8; "
+            "luffing fault read as a loss of fault_luff_loss of Fl (docs/model.md#item-8; "
             "false: the printed Delta2 beta2 Phi2)",
             "TC_VB_EFF80",
         )
@@ -376,7 +376,7 @@ def _calculated_vars() -> list[FmuVariable]:
 
 def _holding(scn: Any) -> np.ndarray:
     from telecrane.crane.model import CraneModel
-    from telecrane.crane.scenario import holding_inputs
+    from telecrane.crane.operating_point import holding_inputs
 
     return holding_inputs(
         CraneModel(params=scn.plant, options=scn.model_options), scn.resolved_x0()

@@ -1,7 +1,11 @@
-"""The two files made from an FMU's variable table: ``modelDescription.xml`` and ``tc_fmu_vars.h``.
+"""The files made from an FMU's variable table: ``modelDescription.xml`` and ``tc_fmu_vars.h``.
 
-The table is :func:`telecrane.export.fmu_model.variables`; value references are the index of a
-variable among those of its base type (Real, Boolean), in table order, in both files.
+The table is :func:`telecrane.export.fmu_model.variables`. FMI 2.0: value references are the
+index of a variable among those of its base type (Real, Boolean), in table order, in both
+files. FMI 3.0 (:func:`model_description_xml3`, :func:`build_description_xml3`): value
+references are unique over all variables, the Float64 ones first (the same numbers as FMI
+2.0), then the Booleans offset by their number, then the independent variable ``time``
+(``csrc/fmi3_cs.c`` maps them back).
 """
 
 from __future__ import annotations
@@ -11,7 +15,15 @@ import xml.etree.ElementTree as ET
 
 from telecrane.export.fmu_model import FmuVariable
 
-__all__ = ["UNITS", "model_description_xml", "value_references", "vars_header"]
+__all__ = [
+    "UNITS",
+    "build_description_xml3",
+    "model_description_xml",
+    "model_description_xml3",
+    "value_references",
+    "value_references3",
+    "vars_header",
+]
 
 #: C codes of the causalities (``tc_real_kind`` in the generated header).
 _KIND_CODE = {"parameter": 0, "input": 1, "output": 2, "calculatedParameter": 3, "local": 4}
@@ -94,12 +106,7 @@ def model_description_xml(
     sf = ET.SubElement(cs, "SourceFiles")
     for name in sources:
         ET.SubElement(sf, "File", {"name": name})
-    used = {v.unit for v in vs if v.unit is not None}
-    ud = ET.SubElement(root, "UnitDefinitions")
-    for name in sorted(used):
-        base = ET.SubElement(ET.SubElement(ud, "Unit", {"name": name}), "BaseUnit")
-        for k, e in UNITS[name].items():
-            base.set(k, str(e))
+    _units(root, vs)
     lc = ET.SubElement(root, "LogCategories")
     ET.SubElement(lc, "Category", {"name": "logStatusError", "description": "errors"})
     ET.SubElement(
@@ -150,6 +157,126 @@ def model_description_xml(
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
 
 
+def value_references3(vs: list[FmuVariable]) -> list[int]:
+    """FMI 3.0 value reference of each variable: Float64 as in FMI 2.0, Booleans after them."""
+    n_real = sum(v.type == "Real" for v in vs)
+    return [vr + (n_real if v.type == "Boolean" else 0) for v, vr in zip(vs, value_references(vs))]
+
+
+def _units(root: ET.Element, vs: list[FmuVariable], extra: tuple[str, ...] = ()) -> None:
+    used = {v.unit for v in vs if v.unit is not None} | set(extra)
+    ud = ET.SubElement(root, "UnitDefinitions")
+    for name in sorted(used):
+        base = ET.SubElement(ET.SubElement(ud, "Unit", {"name": name}), "BaseUnit")
+        for k, e in UNITS[name].items():
+            base.set(k, str(e))
+
+
+def model_description_xml3(
+    vs: list[FmuVariable],
+    *,
+    model_identifier: str,
+    description: str,
+    token: str,
+    t_end: float,
+    step: float,
+    version: str,
+) -> str:
+    """The FMI 3.0 co-simulation ``modelDescription.xml`` (no event mode, fixed parameters).
+
+    The same variables, units, start values and dependencies as :func:`model_description_xml`,
+    as ``Float64`` / ``Boolean`` elements with the value references of
+    :func:`value_references3`, plus the independent variable ``time``; the source files are
+    listed in ``sources/buildDescription.xml`` (:func:`build_description_xml3`).
+    """
+    root = ET.Element(
+        "fmiModelDescription",
+        {
+            "fmiVersion": "3.0",
+            "modelName": model_identifier,
+            "instantiationToken": token,
+            "description": description,
+            "generationTool": f"telecrane {version}",
+            "variableNamingConvention": "flat",
+        },
+    )
+    ET.SubElement(
+        root,
+        "CoSimulation",
+        {
+            "modelIdentifier": model_identifier,
+            "canHandleVariableCommunicationStepSize": "true",
+            "canGetAndSetFMUState": "true",
+            "canSerializeFMUState": "true",
+            "hasEventMode": "false",
+        },
+    )
+    _units(root, vs, ("s",))  # "s": the unit of time
+    lc = ET.SubElement(root, "LogCategories")
+    ET.SubElement(lc, "Category", {"name": "logStatusError", "description": "errors"})
+    ET.SubElement(
+        root,
+        "DefaultExperiment",
+        {"startTime": "0.0", "stopTime": _num(t_end), "stepSize": _num(step)},
+    )
+    mv = ET.SubElement(root, "ModelVariables")
+    vrs = value_references3(vs)
+    time_vr = str(len(vs))
+    ET.SubElement(
+        mv,
+        "Float64",
+        {
+            "name": "time",
+            "valueReference": time_vr,
+            "description": "simulation time",
+            "causality": "independent",
+            "variability": "continuous",
+            "unit": "s",
+        },
+    )
+    for v, vr in zip(vs, vrs):
+        attrs = {
+            "name": v.name,
+            "valueReference": str(vr),
+            "description": v.description,
+            "causality": v.causality,
+            "variability": v.variability,
+        }
+        if v.initial is not None:
+            attrs["initial"] = v.initial
+        if v.unit is not None:
+            attrs["unit"] = v.unit
+        if v.start is not None:
+            attrs["start"] = (
+                ("true" if v.start else "false") if v.type == "Boolean" else _num(v.start)
+            )
+        ET.SubElement(mv, "Float64" if v.type == "Real" else "Boolean", attrs)
+    ms = ET.SubElement(root, "ModelStructure")
+    inputs = [str(vr) for v, vr in zip(vs, vrs) if v.causality == "input"]
+    for v, vr in zip(vs, vrs):
+        if v.causality == "output":
+            dep = {"dependencies": " ".join(inputs)}
+            if inputs:
+                dep["dependenciesKind"] = " ".join("dependent" for _ in inputs)
+            ET.SubElement(ms, "Output", {"valueReference": str(vr), **dep})
+    for v, vr in zip(vs, vrs):
+        if v.causality in ("output", "calculatedParameter"):
+            ET.SubElement(ms, "InitialUnknown", {"valueReference": str(vr)})
+    ET.indent(root)
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def build_description_xml3(model_identifier: str, sources: list[str]) -> str:
+    """``sources/buildDescription.xml`` of an FMI 3.0 source FMU: the C99 files to compile."""
+    root = ET.Element("fmiBuildDescription", {"fmiVersion": "3.0"})
+    bc = ET.SubElement(root, "BuildConfiguration", {"modelIdentifier": model_identifier})
+    sfs = ET.SubElement(bc, "SourceFileSet", {"language": "C99"})
+    for name in sources:
+        ET.SubElement(sfs, "SourceFile", {"name": name})
+    ET.indent(root)
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
 def _c_num(x: float | None) -> str:
     if x is None:
         return "0.0"
@@ -196,7 +323,7 @@ def vars_header(
     kinds = ", ".join(str(_KIND_CODE[v.causality]) for v in reals)
     bstarts = ", ".join("1" if v.start else "0" for v in bools) or "0"
     lines += [
-        "#ifdef TC_FMU_DEFINE_TABLES /* only in fmi2_cs.c */",
+        "#ifdef TC_FMU_DEFINE_TABLES /* only in fmi2_cs.c or fmi3_cs.c */",
         f"static const double tc_real_start[TC_NR] = {{\n    {starts}}};",
         f"static const unsigned char tc_real_kind[TC_NR] = {{{kinds}}};",
         f"static const int tc_bool_start[TC_NB > 0 ? TC_NB : 1] = {{{bstarts}}};",

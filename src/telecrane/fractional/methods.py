@@ -28,7 +28,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import fftconvolve
 
 from telecrane.errors import ConfigError
 from telecrane.fractional.operators import (
@@ -71,6 +70,8 @@ def _conv(omega: np.ndarray, g: np.ndarray) -> np.ndarray:
         for k in range(n):
             out[k] = omega[: k + 1] @ g[k::-1]
         return out
+    from scipy.signal import fftconvolve  # lazy: scipy.signal takes ~0.7 s to import
+
     return fftconvolve(omega[:, None], g, axes=0)[:n]
 
 

@@ -79,6 +79,9 @@ KIND_INTEGRAL = 2
 KIND_IDENTITY = 3  # D_RL^0: the identity, exactly
 HISTORY_EXACT = 0
 HISTORY_FAST = 1
+#: Fast history: a sample of magnitude below this enters the exponential sums as zero (it
+#: would otherwise decay through the slow subnormal range; its contribution is < ~1e-190).
+FLUSH_BELOW = 1e-200
 
 
 class StreamParams(NamedTuple):
@@ -184,7 +187,13 @@ def stream_step_nb(params, state, f, out):  # pragma: no cover - compiled
         U = state.U
         V = state.V
         n_exp = params.decay.shape[0]
-        # g_{k-L} sits in the ring slot about to be overwritten: move it into the history
+        # g_{k-L} sits in the ring slot about to be overwritten: move it into the history.
+        # A sample below FLUSH_BELOW enters the sums as zero (the slot is rewritten below):
+        # the recurrences would otherwise carry it into the subnormal range, where x86 CPUs
+        # take ~100 cycles per operation, and it changes no value by more than ~1e-190.
+        for c in range(c_n):
+            if abs(buf[r, c]) < FLUSH_BELOW:
+                buf[r, c] = 0.0
         if params.moment == 1:
             for i in range(n_exp):
                 d = params.decay[i]

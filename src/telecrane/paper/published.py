@@ -10,14 +10,15 @@ Conventions of the transcription
 * Outputs are named as in :data:`telecrane.paper.OUTPUTS`: ``psi`` (boom luff, Fig. 3),
   ``q`` (boom extension, Fig. 4), ``s`` (load hoist, Fig. 5), ``theta`` (load swing, Fig. 6).
 * Metrics are ``Mp``, ``ts``, ``ess``, ``Aw``, ``Af``. The paper defines none of them and states
-  no units; the reading used by telecrane (spec section 6, item 27) is: ``Mp`` in % of the step
+  no units; the reading used by telecrane (docs/model.md#item-27) is: ``Mp`` in % of the step
   for psi, q and s and the peak ``|theta|`` in degrees for the swing; ``ts`` in s; ``ess``,
   ``Aw``, ``Af`` in degrees for angles and metres for lengths.
 * The printed ``5.10-3`` (Table 3, swing ess) is read as ``5e-3``.
 * Table 4 prints ``X`` for the PID's Aw and Af ("no validation for winds and faults"); these are
   stored as ``None`` (not a number), never as zero.
 * Table 4 labels the SMC block "(Fig. 12)" and the PID block "(Fig. 13)", while the text of
-  Section 4.4 says Fig. 12 shows the PID and Fig. 13 the SMC. The text is trusted (spec item 25);
+  Section 4.4 says Fig. 12 shows the PID and Fig. 13 the SMC. The text is trusted
+  (docs/model.md#item-25);
   :data:`TABLE4_FIGURE_LABELS` keeps both readings.
 """
 
@@ -173,7 +174,7 @@ class SwingRange:
     line: int
 
 
-#: Swing ranges stated in the text of Sections 4.2 and 4.4 (spec item 26: the SMC's Table 4
+#: Swing ranges stated in the text of Sections 4.2 and 4.4 (docs/model.md#item-26: the SMC's Table 4
 #: Mp of 1.7 deg is inconsistent with the text's theta_max = 0.8 deg; both are reported).
 TEXT_SWING_RANGES: dict[str, SwingRange] = {
     "nfoc": SwingRange("nfoc", -0.7, 1.4, True, "4.2", 779),

@@ -4,7 +4,7 @@ A sweep specification (TOML, :mod:`telecrane.sweep.spec`) names the controllers,
 quantities (dotted paths into ``Scenario.to_dict()``) with their distributions, the design
 (independent random, Latin hypercube or Sobol'), the number of draws, the seed and the metrics.
 :func:`run_sweep` builds one configuration per draw and controller, maps the pure function
-``run_case(config, seed) -> dict`` (:func:`telecrane.simulate.run_case`) over them on a local
+``run_case(config, seed) -> dict`` (:func:`telecrane.simulation.run_case`) over them on a local
 process pool, in this process, or on a Dask cluster, writes every finished run to its own part
 file at once (atomically), resumes from the part files when re-run, and consolidates one tidy
 table (``results.parquet``) with summaries, a Spearman sensitivity analysis and figures.

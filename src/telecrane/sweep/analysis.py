@@ -266,7 +266,7 @@ def metric_unit(name: str) -> str | None:
     """Unit of a metric column of ``run_case`` (``"ess_psi"`` -> ``"deg"``), None if unknown.
 
     Taken from :mod:`telecrane.metrics`: ``metrics._unit`` for the output metrics ``Mp, ts,
-    ess, IAE`` (and the alias ``iae``) of ``psi, q, s, theta`` (angles in deg, lengths in m,
+    ess, IAE`` of ``psi, q, s, theta`` (angles in deg, lengths in m,
     ``Mp`` in % except theta's peak in deg), and the input units of
     :data:`telecrane.crane.model.INPUT_UNITS` for ``peak, effort`` (per second for
     ``chattering``) of ``Mh, Fl, Fe``, as in :func:`telecrane.metrics.input_metrics`. A column
@@ -279,8 +279,6 @@ def metric_unit(name: str) -> str | None:
     metric, sep, sig = name.partition("_")
     if not sep:
         return None
-    if metric == "iae":
-        metric = "IAE"
     if metric in tm.OUTPUT_METRICS and sig in OUTPUT_NAMES:
         return tm._unit(sig, metric)
     if metric in ("Aw", "Af") and sig in OUTPUT_NAMES:  # deviations: the unit of ess

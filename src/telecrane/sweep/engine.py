@@ -1,15 +1,15 @@
 """Building the runs of a sweep and mapping one pure function over them.
 
 Every run is ``runner(config, seed) -> dict`` with ``runner`` the specification's pure function
-(by default :func:`telecrane.simulate.run_case`). The three executors map the *same* function
+(by default :func:`telecrane.simulation.run_case`). The three executors map the *same* function
 (:func:`execute_chunk`) over chunks of runs:
 
 ``serial``
     In this process, in order (the one-run-at-a-time baseline; also used by tests).
 ``process``
-    A local :class:`concurrent.futures.ProcessPoolExecutor` (``spawn`` start method, all cores
-    by default). Workers are long-lived: module import and numba's cached compilation are paid
-    once per worker, not once per run.
+    The local process executor of :mod:`telecrane.execution` (``spawn`` start method, all cores
+    by default, shared with tuning and reproduce). Workers are long-lived: module import and
+    numba's cached compilation are paid once per worker, not once per run.
 ``dask``
     A ``dask.distributed`` cluster (``--scheduler ADDRESS`` or a ``Client``); an optional extra,
     imported lazily.
@@ -20,14 +20,13 @@ function reports divergence keeps that status. Nothing is dropped.
 
 from __future__ import annotations
 
-import contextlib
 import copy
 import dataclasses
 import importlib
 import math
 import time
 import traceback
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 from telecrane.config.paths import assign as apply_path
@@ -89,7 +88,7 @@ def resolve_runner(name: str) -> Callable[[dict[str, Any], int], dict[str, Any]]
     except ImportError as exc:
         raise ConfigError(
             f"sweep.runner: cannot import module {mod_name!r} ({exc}). Expected "
-            "'module:function' of an importable module, e.g. 'telecrane.simulate:run_case'."
+            "'module:function' of an importable module, e.g. 'telecrane.simulation:run_case'."
         ) from None
     fn = getattr(mod, fn_name, None)
     if not callable(fn):
@@ -161,7 +160,7 @@ def base_configs(spec: SweepSpec) -> dict[str, dict[str, Any]]:
 def check_runs(spec: SweepSpec, tasks: Sequence[Task]) -> None:
     """Resolve and validate, before any run, the scenario of each controller's first run.
 
-    For the default runner (:func:`telecrane.simulate.run_case`) the configuration of the
+    For the default runner (:func:`telecrane.simulation.run_case`) the configuration of the
     first draw of every controller is built with :meth:`Scenario.from_dict` (strict: types,
     ranges, unknown keys) and its size is checked (:func:`telecrane.budget.check_run`), so a
     base that can never run (``t_end = nan``, ``t_end = 1e9``, a string where a number
@@ -305,15 +304,18 @@ def _chunks(tasks: Sequence[Task], size: int) -> list[list[dict[str, Any]]]:
 
 
 def _warm(runner: str) -> None:
-    """Process-pool initializer: import the runner once per worker; leave Ctrl-C to the parent.
+    """Process-pool initializer: import the runner once per worker (numba compiles once).
 
-    Workers ignore SIGINT so an interrupted sweep stops in one place (the parent, which stores
-    what has finished and terminates the workers) instead of printing one traceback per worker.
+    :mod:`telecrane.execution` makes the workers ignore Ctrl-C first, so an interrupted sweep
+    stops in one place (the parent, which stores what has finished and terminates the workers)
+    instead of printing one traceback per worker.
     """
-    import signal
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
     _runner(runner)
+
+
+def _reraise(exc: BaseException) -> list[dict[str, Any]]:
+    """A worker that died (killed by the OS) stops the sweep: what finished is stored."""
+    raise exc
 
 
 def check_executor(executor: str, workers: int | None = None, scheduler: Any = None) -> str:
@@ -388,65 +390,33 @@ def iter_results(
 def _iter_process(
     runner: str, chunks: list[list[dict[str, Any]]], workers: int | None
 ) -> Iterator[dict[str, Any]]:
-    import multiprocessing as mp
-    import os
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    """The chunks on the local process executor (:func:`telecrane.execution.run_calls`).
 
-    n = workers or os.cpu_count() or 1
-    if n < 1:
-        raise ConfigError(f"workers: expected a positive integer, got {workers}.")
-    pool = ProcessPoolExecutor(
-        max_workers=n, mp_context=mp.get_context("spawn"), initializer=_warm, initargs=(runner,)
+    At most ``2 * workers`` chunks are in flight (an interruption cancels the queue and loses
+    at most those); results are yielded as chunks finish. On Ctrl-C, or when the consumer
+    stops, the workers are terminated; their unfinished runs are not stored and are redone on
+    resume.
+    """
+    import os
+
+    from telecrane.execution import check_workers, run_calls
+
+    n = check_workers(workers or os.cpu_count() or 1)
+    events = run_calls(
+        execute_chunk,
+        [(runner, ch) for ch in chunks],
+        n,
+        in_flight=2 * n,
+        initializer=_warm,
+        initargs=(runner,),
+        on_error=_reraise,
     )
     try:
-        # Keep a bounded number of chunks in flight so an interruption cancels cleanly.
-        pending: set[Any] = set()
-        it: Iterator[list[dict[str, Any]]] = iter(chunks)
-        # The first submissions start the worker processes. They start with SIGINT ignored
-        # (inherited through exec), so a Ctrl-C while a worker is still importing cannot
-        # print a traceback there; the parent restores its handler right after.
-        with _sigint_ignored():
-            for ch in _take(it, 2 * n):
-                pending.add(pool.submit(execute_chunk, runner, ch))
-        while pending:
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in done:
-                yield from fut.result()
-                for ch in _take(it, 1):
-                    pending.add(pool.submit(execute_chunk, runner, ch))
-    except BaseException:
-        # Interrupted (Ctrl-C, or the consumer stopped): cancel what is queued and stop the
-        # workers now; their unfinished runs are simply not stored and are redone on resume.
-        procs = list((getattr(pool, "_processes", None) or {}).values())
-        pool.shutdown(wait=False, cancel_futures=True)
-        for p in procs:
-            p.terminate()
-        raise
-    else:
-        pool.shutdown(wait=True)
-
-
-@contextlib.contextmanager
-def _sigint_ignored() -> Iterator[None]:
-    import signal
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        yield  # only the main thread may change signal handlers; nothing to protect then
-        return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
+        for kind, _, records in events:
+            if kind == "done":
+                yield from records
     finally:
-        signal.signal(signal.SIGINT, previous)
-
-
-def _take(it: Iterator[Any], k: int) -> Iterable[Any]:
-    for _ in range(k):
-        try:
-            yield next(it)
-        except StopIteration:
-            return
+        events.close()  # the consumer stopped early: terminate the workers now, not at gc
 
 
 def _iter_dask(

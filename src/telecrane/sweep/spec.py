@@ -17,9 +17,9 @@ Example (the shipped ``scenarios/sweeps/paper_robustness.toml`` is a complete on
     design = "lhs"                     # "random" | "lhs" | "sobol"
     metrics = ["Mp_psi", "ess_q"]      # omitted: every numeric output of run_case
 
-    [base]
-    scenario = "paper"                 # paper_scenario(controller, alpha, disturbance)
-    disturbance = "wind+faults"
+    [base]                             # the one [base] grammar: telecrane.config.base
+    scenario = "paper"                 # "paper" | "inline" | a scenario file or shipped name
+    disturbance = "wind+faults"        # (the default of sweeps)
     set = { t_end = 45.0 }             # fixed dotted-path overrides for every run
 
     [controllers.nfoc]
@@ -34,16 +34,18 @@ Example (the shipped ``scenarios/sweeps/paper_robustness.toml`` is a complete on
     low = -0.5
     high = 1.0
     scale = "relative"                 # value = nominal * (1 + draw)
+
+The ``[base]`` table follows :mod:`telecrane.config.base` with the keys :data:`BASE_KEYS`
+(a sweep's controllers and orders come from ``[controllers]``); a scenario file is read into an
+inline base. The distributions are :mod:`telecrane.sweep.distributions`.
 """
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import difflib
 import hashlib
 import json
-import math
 import re
 import tomllib
 from collections.abc import Mapping, Sequence
@@ -52,13 +54,22 @@ from typing import Any
 
 import numpy as np
 
+from telecrane.config.base import INLINE, PAPER, BaseSpec, flatten_set, parse_base
 from telecrane.config.paths import assign as apply_path
 from telecrane.config.paths import get as get_path
-from telecrane.config.paths import leaf_paths, parse
-from telecrane.disturbances import DISTURBANCES
+from telecrane.config.paths import leaf_paths
 from telecrane.errors import ConfigError
+from telecrane.sweep.distributions import (
+    DISTRIBUTIONS,
+    SCALES,
+    Distribution,
+    ParamSpec,
+    parse_params,
+)
+from telecrane.validation import check_keys, expected, plain, real
 
 __all__ = [
+    "BASE_KEYS",
     "DESIGNS",
     "DISTRIBUTIONS",
     "SCALES",
@@ -80,21 +91,10 @@ __all__ = [
 #: (``scipy.stats.qmc.Sobol``; its balance properties need a power-of-two number of draws).
 DESIGNS = ("random", "lhs", "sobol")
 
-#: Distributions and their parameters (each is sampled by its inverse CDF from one design column).
-DISTRIBUTIONS: dict[str, tuple[str, ...]] = {
-    "uniform": ("low", "high"),
-    "normal": ("mean", "std"),  # optional truncation: "low" and/or "high"
-    "loguniform": ("low", "high"),
-    "choice": ("values",),
-}
-_OPTIONAL_DIST_KEYS = {"normal": ("low", "high")}
-
-#: How a drawn number becomes the value at its path. ``absolute``: value = draw;
-#: ``relative``: value = nominal * (1 + draw) (a relative change, as in the paper's Section 4.3,
-#: "+100 %" = 1.0); ``factor``: value = nominal * draw.
-SCALES = ("absolute", "relative", "factor")
-
-_DEFAULT_RUNNER = "telecrane.simulate:run_case"
+_DEFAULT_RUNNER = "telecrane.simulation:run_case"
+#: Earlier names of a runner, accepted in files and recorded under the current name
+#: (``telecrane.simulate`` is a deprecated shim of ``telecrane.simulation``).
+_RUNNER_ALIASES = {"telecrane.simulate:run_case": _DEFAULT_RUNNER}
 #: Runners a specification *file* may name without ``--allow-runner`` (see
 #: :func:`register_runner`). Any other ``"module:function"`` is code the file would import and
 #: call, so it is refused unless trusted explicitly.
@@ -104,7 +104,12 @@ _REGISTERED_RUNNERS: set[str] = {_DEFAULT_RUNNER}
 #: tracemalloc), so 10^5 runs take about 0.6 GiB and 10^10 draws would need tens of TiB.
 #: Split larger studies into several sweeps (other seeds).
 MAX_RUNS = 100_000
-_SCENARIO_MODES = ("paper", "inline")
+#: Keys of a sweep's ``[base]`` (telecrane.config.base without ``controller``/``alpha``, which
+#: come from ``[controllers]``, and ``uncertainty``: draw it in ``[params]`` or fix it in ``set``).
+BASE_KEYS = ("scenario", "disturbance", "set", "config")
+#: The disturbance of a paper base that names none.
+DEFAULT_DISTURBANCE = "wind+faults"
+_OLD_IAE = re.compile(r"^iae_[A-Za-z_]+$")
 _LABEL_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]*$")
 #: Columns of the result table that are not metrics (a metric may not take these names).
 RESERVED_COLUMNS = (
@@ -147,12 +152,14 @@ def check_runner_trusted(runner: str, where: str) -> None:
 
 
 def run_case_metrics() -> tuple[str, ...]:
-    """The metric names :func:`telecrane.simulate.run_case` returns, in its order.
+    """The metric names :func:`telecrane.simulation.run_case` returns, in its order.
 
     Derived from the code, not copied: ``run_case`` returns :func:`telecrane.metrics.summary`
     of the run plus the table columns ``status, message, t_fail, wall_time, seed``
     (:data:`RESERVED_COLUMNS`, not metrics). ``summary`` gives every key (NaN-valued) for a
     diverged run, so the keys are read from the summary of a one-sample diverged result.
+    A spec may not name the lower-case ``iae_<output>`` aliases of ``IAE_<output>`` (being
+    dropped from the metrics; :func:`_check_metric_names` gives the new name).
     """
     global _RUN_CASE_METRICS
     if _RUN_CASE_METRICS is None:
@@ -176,8 +183,19 @@ _RUN_CASE_METRICS: tuple[str, ...] | None = None
 
 
 def _check_metric_names(metrics: Sequence[str]) -> None:
-    """Unknown metric names of the default runner are an error before any run."""
-    valid = run_case_metrics()
+    """Unknown metric names of the default runner are an error before any run.
+
+    The lower-case ``iae_<output>`` of earlier releases is refused with its new name
+    ``IAE_<output>`` (the metrics keep one spelling).
+    """
+    for m in metrics:
+        if _OLD_IAE.match(m):
+            new = "IAE_" + m[4:]
+            raise ConfigError(
+                f"sweep.metrics: {m!r} is now called {new!r} (the metrics keep only the "
+                f"upper-case IAE_<output>); write {new!r}."
+            )
+    valid = [m for m in run_case_metrics() if not _OLD_IAE.match(m)]
     unknown = [m for m in metrics if m not in valid]
     if not unknown:
         return
@@ -191,160 +209,6 @@ def _check_metric_names(metrics: Sequence[str]) -> None:
         f"sweep.metrics: unknown metric name(s) {unknown}; {_DEFAULT_RUNNER} returns "
         f"{', '.join(valid)}.{hint} Fix the list (or omit it to keep every metric)."
     )
-
-
-def _err(where: str, expected: str, got: Any, fix: str) -> ConfigError:
-    return ConfigError(f"{where}: expected {expected}, got {got!r}. {fix}")
-
-
-def _check_keys(table: Mapping[str, Any], allowed: Sequence[str], where: str) -> None:
-    unknown = [k for k in table if k not in allowed]
-    if unknown:
-        raise ConfigError(
-            f"{where}: unknown key(s) {unknown}; valid keys are {sorted(allowed)}. "
-            "Remove or rename them."
-        )
-
-
-def _number(value: Any, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise _err(where, "a number", value, "Write a TOML integer or float.")
-    x = float(value)
-    if not math.isfinite(x):
-        raise _err(where, "a finite number", value, "Use a finite value.")
-    return x
-
-
-@dataclasses.dataclass(frozen=True)
-class Distribution:
-    """A one-dimensional distribution, sampled by its inverse CDF (``ppf``).
-
-    Attributes
-    ----------
-    kind : str
-        One of :data:`DISTRIBUTIONS`.
-    params : tuple of (str, value) pairs
-        The distribution's parameters, e.g. ``(("low", -0.5), ("high", 1.0))``; for ``choice``
-        ``(("values", (v0, v1, ...)),)``. Units are those of the drawn number (see the scale
-        of the owning :class:`ParamSpec`).
-    """
-
-    kind: str
-    params: tuple[tuple[str, Any], ...]
-
-    def __post_init__(self) -> None:
-        if self.kind not in DISTRIBUTIONS:
-            raise ConfigError(
-                f"Distribution: unknown distribution {self.kind!r}; valid ones are "
-                f"{sorted(DISTRIBUTIONS)}."
-            )
-        p = dict(self.params)
-        if self.kind in ("uniform", "loguniform"):
-            if not p["low"] < p["high"]:
-                raise ConfigError(
-                    f"Distribution {self.kind}: expected low < high, got low={p['low']}, "
-                    f"high={p['high']}. Swap or widen the bounds."
-                )
-            if self.kind == "loguniform" and p["low"] <= 0:
-                raise ConfigError(
-                    f"Distribution loguniform: expected 0 < low, got low={p['low']}. "
-                    "A log-uniform distribution needs positive bounds; use 'uniform' otherwise."
-                )
-        elif self.kind == "normal":
-            if not p["std"] > 0:
-                raise ConfigError(
-                    f"Distribution normal: expected std > 0, got std={p['std']}. "
-                    "Use a positive standard deviation."
-                )
-            lo, hi = p.get("low", -math.inf), p.get("high", math.inf)
-            if not lo < hi:
-                raise ConfigError(
-                    f"Distribution normal: expected low < high for the truncation, got "
-                    f"low={lo}, high={hi}."
-                )
-        elif self.kind == "choice" and len(p["values"]) == 0:
-            raise ConfigError("Distribution choice: expected a non-empty list 'values', got [].")
-
-    @property
-    def numeric(self) -> bool:
-        """True when every possible draw is a number (all but ``choice`` of non-numbers)."""
-        if self.kind != "choice":
-            return True
-        return all(
-            isinstance(v, int | float) and not isinstance(v, bool)
-            for v in dict(self.params)["values"]
-        )
-
-    def ppf(self, u: np.ndarray) -> np.ndarray:
-        """Map uniforms ``u`` in [0, 1) to draws (inverse CDF); returns an object array for choice.
-
-        Parameters
-        ----------
-        u : ndarray, shape (n,)
-            Points of one design column, 0 <= u < 1.
-        """
-        from scipy import stats
-
-        u = np.asarray(u, dtype=float)
-        p = dict(self.params)
-        if self.kind == "uniform":
-            return p["low"] + (p["high"] - p["low"]) * u
-        if self.kind == "loguniform":
-            lo, hi = math.log(p["low"]), math.log(p["high"])
-            return np.exp(lo + (hi - lo) * u)
-        if self.kind == "normal":
-            lo, hi = p.get("low", -math.inf), p.get("high", math.inf)
-            if math.isinf(lo) and math.isinf(hi):
-                return stats.norm.ppf(u, loc=p["mean"], scale=p["std"])
-            a, b = (lo - p["mean"]) / p["std"], (hi - p["mean"]) / p["std"]
-            return stats.truncnorm.ppf(u, a, b, loc=p["mean"], scale=p["std"])
-        values = p["values"]
-        idx = np.minimum((u * len(values)).astype(int), len(values) - 1)
-        out = np.empty(len(u), dtype=object)
-        for i, j in enumerate(idx):
-            out[i] = values[j]
-        return out
-
-
-@dataclasses.dataclass(frozen=True)
-class ParamSpec:
-    """One uncertain quantity.
-
-    Attributes
-    ----------
-    path : str
-        Dotted path into ``Scenario.to_dict()``, e.g. ``"plant.mp"`` (a list element by its
-        index: ``"x0.1"``).
-    dist : Distribution
-        How the number is drawn.
-    scale : str
-        One of :data:`SCALES`: ``absolute`` (value = draw, in the quantity's SI unit),
-        ``relative`` (value = nominal * (1 + draw), draw dimensionless) or ``factor``
-        (value = nominal * draw).
-    """
-
-    path: str
-    dist: Distribution
-    scale: str = "absolute"
-
-    def __post_init__(self) -> None:
-        if self.scale not in SCALES:
-            raise ConfigError(
-                f"params.{self.path}.scale: expected one of {list(SCALES)}, got {self.scale!r}."
-            )
-        if self.scale != "absolute" and not self.dist.numeric:
-            raise ConfigError(
-                f"params.{self.path}: scale {self.scale!r} needs numeric values; got a "
-                "choice of non-numbers. Use scale = 'absolute'."
-            )
-
-    def value(self, draw: Any, nominal: Any) -> Any:
-        """The value written at :attr:`path` for a drawn number and the base (nominal) value."""
-        if self.scale == "absolute":
-            return _plain(draw)
-        if self.scale == "relative":
-            return float(nominal) * (1.0 + float(draw))
-        return float(nominal) * float(draw)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -391,9 +255,10 @@ class SweepSpec:
         Metrics to keep from ``run_case``'s output; None keeps every numeric one.
     scenario : str
         ``"paper"`` (base from ``telecrane.scenario.paper_scenario``) or ``"inline"`` (base
-        given literally in ``[base.config]``).
+        given literally in ``[base.config]``, or read from the scenario file ``[base]`` names).
     disturbance : str
-        ``"none"``, ``"wind"`` or ``"wind+faults"`` (paper mode).
+        ``"none"``, ``"wind"`` or ``"wind+faults"`` (paper mode; recorded as the default
+        ``"wind+faults"`` in inline mode, where the configuration holds the disturbances).
     base_set : tuple of (path, value) pairs
         Fixed overrides applied to every run's configuration.
     base_config : dict or None
@@ -417,7 +282,7 @@ class SweepSpec:
 
     def __post_init__(self) -> None:
         if isinstance(self.draws, bool) or not isinstance(self.draws, int) or self.draws < 1:
-            raise _err(
+            raise expected(
                 "sweep.draws", "a positive integer", self.draws, "Ask for at least one draw."
             )
         n_runs = self.draws * max(1, len(self.controllers))
@@ -438,12 +303,23 @@ class SweepSpec:
     def to_dict(self) -> dict[str, Any]:
         """Plain-data form (JSON-able); :meth:`digest` hashes it."""
         d = dataclasses.asdict(self)
-        return json.loads(json.dumps(d, default=_plain))
+        return json.loads(json.dumps(d, default=plain))
 
     def digest(self) -> str:
         """SHA-256 of the canonical JSON of :meth:`to_dict`: what a result folder is bound to."""
         text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()
+
+    @property
+    def base(self) -> BaseSpec:
+        """The ``[base]`` as a :class:`telecrane.config.base.BaseSpec`.
+
+        ``base.start(entry.controller, entry.alpha)`` is an entry's configuration before the
+        overrides; ``base.resolve(entry.controller, entry.alpha, entry.set)`` after them.
+        """
+        if self.scenario == PAPER:
+            return BaseSpec(PAPER, disturbance=self.disturbance, set=self.base_set)
+        return BaseSpec(INLINE, disturbance=None, config=self.base_config, set=self.base_set)
 
     @property
     def input_names(self) -> list[str]:
@@ -481,83 +357,21 @@ class SweepSpec:
         u = self.unit_samples()
         cols = [p.dist.ppf(u[:, j]) for j, p in enumerate(self.params)]
         return [
-            {p.path: _plain(cols[j][i]) for j, p in enumerate(self.params)}
+            {p.path: plain(cols[j][i]) for j, p in enumerate(self.params)}
             for i in range(self.draws)
         ]
 
 
-def _plain(v: Any) -> Any:
-    """NumPy scalars to Python scalars (JSON-able); other values unchanged."""
-    if isinstance(v, np.generic):
-        return v.item()
-    if isinstance(v, tuple):
-        return [_plain(x) for x in v]
-    return v
-
-
 # ------------------------------------------------------------------------ parsing
-def _parse_dist(path: str, table: Mapping[str, Any]) -> ParamSpec:
-    where = f'params."{path}"'
-    if not isinstance(table, Mapping):
-        raise _err(where, "a table with 'dist' and its parameters", table, "See docs/sweeps.md.")
-    kind = table.get("dist")
-    if kind not in DISTRIBUTIONS:
-        raise ConfigError(
-            f"{where}.dist: unknown distribution {kind!r}; valid distributions are "
-            f"{sorted(DISTRIBUTIONS)} (with parameters "
-            + ", ".join(f"{k}: {list(v)}" for k, v in DISTRIBUTIONS.items())
-            + ")."
-        )
-    required = DISTRIBUTIONS[kind]
-    optional = _OPTIONAL_DIST_KEYS.get(kind, ())
-    _check_keys(table, ("dist", "scale", *required, *optional), where)
-    missing = [k for k in required if k not in table]
-    if missing:
-        raise ConfigError(
-            f"{where}: distribution {kind!r} needs {list(required)}; missing {missing}."
-        )
-    params: list[tuple[str, Any]] = []
-    for k in (*required, *optional):
-        if k not in table:
-            continue
-        if k == "values":
-            vals = table[k]
-            if not isinstance(vals, list):
-                raise _err(f"{where}.values", "a list", vals, "Write values = [v0, v1, ...].")
-            params.append((k, tuple(vals)))
-        else:
-            params.append((k, _number(table[k], f"{where}.{k}")))
-    try:
-        dist = Distribution(kind, tuple(params))
-    except ConfigError as exc:
-        raise ConfigError(f"{where}: {exc}") from None
-    scale = table.get("scale", "absolute")
-    if scale not in SCALES:
-        raise ConfigError(f"{where}.scale: expected one of {list(SCALES)}, got {scale!r}.")
-    return ParamSpec(path=path, dist=dist, scale=scale)
-
-
-def _parse_set(table: Any, where: str) -> tuple[tuple[str, Any], ...]:
-    if not isinstance(table, Mapping):
-        raise _err(
-            where, "a table of dotted paths and values", table, 'Write set = { "t_end" = 5.0 }.'
-        )
-    # TOML turns unquoted a.b = 1 into nested tables: flatten them back to dotted paths.
-    flat: list[tuple[str, Any]] = []
-
-    def walk(node: Mapping[str, Any], prefix: str) -> None:
-        for k, v in node.items():
-            if isinstance(v, Mapping):
-                walk(v, f"{prefix}{k}.")
-            else:
-                flat.append((f"{prefix}{k}", v))
-
-    walk(table, "")
-    return tuple(flat)
-
-
-def parse_spec(data: Mapping[str, Any]) -> SweepSpec:
+def parse_spec(data: Mapping[str, Any], root: str | Path | None = None) -> SweepSpec:
     """Validate a parsed TOML document and return the :class:`SweepSpec`.
+
+    Parameters
+    ----------
+    data
+        The parsed TOML document.
+    root
+        The folder a relative ``base.scenario`` file path is resolved against (the spec's).
 
     Raises
     ------
@@ -565,79 +379,86 @@ def parse_spec(data: Mapping[str, Any]) -> SweepSpec:
         For any unknown table or key, unknown distribution or design, non-positive number of
         draws, impossible distribution parameters or bad types; the message names the key.
     """
-    _check_keys(data, ("sweep", "base", "controllers", "params"), "sweep specification")
+    check_keys(data, ("sweep", "base", "controllers", "params"), "sweep specification")
     sw = data.get("sweep", {})
     if not isinstance(sw, Mapping):
-        raise _err("[sweep]", "a table", sw, "Write a [sweep] table.")
-    _check_keys(sw, ("name", "draws", "seed", "design", "metrics", "runner"), "[sweep]")
+        raise expected("[sweep]", "a table", sw, "Write a [sweep] table.")
+    check_keys(sw, ("name", "draws", "seed", "design", "metrics", "runner"), "[sweep]")
+    head = _parse_sweep_table(sw)
+    base = parse_base(
+        data.get("base", {}), root=root, default_disturbance=DEFAULT_DISTURBANCE, keys=BASE_KEYS
+    )
+    entries = _parse_controllers(data.get("controllers"), paper=base.form == PAPER)
+    pspecs = parse_params(data.get("params", {}))
+    _check_set_vs_params(base.set, entries, pspecs)
+    paper = base.form == PAPER
+    return SweepSpec(
+        **head,
+        controllers=entries,
+        params=pspecs,
+        scenario=PAPER if paper else INLINE,
+        disturbance=base.disturbance if paper else DEFAULT_DISTURBANCE,
+        base_set=base.set,
+        base_config=None if paper else base.config,
+    )
+
+
+def _parse_sweep_table(sw: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``[sweep]`` keys: name, draws, seed, design, metrics and runner, checked."""
     if "draws" not in sw:
         raise ConfigError("[sweep]: missing 'draws' (the number of draws, a positive integer).")
     draws = sw["draws"]
     if isinstance(draws, bool) or not isinstance(draws, int) or draws < 1:
-        raise _err(
+        raise expected(
             "sweep.draws", "a positive integer", draws, "Ask for at least one draw, e.g. 100."
         )
     seed = sw.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise _err("sweep.seed", "a non-negative integer", seed, "Use e.g. seed = 2026.")
+        raise expected("sweep.seed", "a non-negative integer", seed, "Use e.g. seed = 2026.")
     design = sw.get("design", "random")
     if design not in DESIGNS:
         raise ConfigError(
             f"sweep.design: unknown design {design!r}; valid designs are {list(DESIGNS)}."
         )
-    metrics = sw.get("metrics")
-    if metrics is not None:
-        if not isinstance(metrics, list) or not all(isinstance(m, str) for m in metrics):
-            raise _err("sweep.metrics", "a list of metric names", metrics, 'e.g. ["Mp_psi"].')
-        if not metrics:
-            raise ConfigError("sweep.metrics: expected a non-empty list (or omit it for all).")
-        clash = [m for m in metrics if m in RESERVED_COLUMNS]
-        if clash:
-            raise ConfigError(f"sweep.metrics: {clash} are table columns, not metrics.")
-        metrics = tuple(metrics)
     runner = sw.get("runner", _DEFAULT_RUNNER)
+    runner = _RUNNER_ALIASES.get(runner, runner) if isinstance(runner, str) else runner
     if not isinstance(runner, str) or runner.count(":") != 1:
-        raise _err("sweep.runner", "'module:function'", runner, f"Default: {_DEFAULT_RUNNER!r}.")
-    if metrics is not None and runner == _DEFAULT_RUNNER:
+        raise expected(
+            "sweep.runner", "'module:function'", runner, f"Default: {_DEFAULT_RUNNER!r}."
+        )
+    name = sw.get("name", "sweep")
+    if not isinstance(name, str):
+        raise expected("sweep.name", "a string", name, "Quote the name.")
+    metrics = _parse_metrics(sw.get("metrics"), runner)
+    return {
+        "name": name,
+        "draws": draws,
+        "seed": seed,
+        "design": design,
+        "metrics": metrics,
+        "runner": runner,
+    }
+
+
+def _parse_metrics(metrics: Any, runner: str) -> tuple[str, ...] | None:
+    if metrics is None:
+        return None
+    if not isinstance(metrics, list) or not all(isinstance(m, str) for m in metrics):
+        raise expected("sweep.metrics", "a list of metric names", metrics, 'e.g. ["Mp_psi"].')
+    if not metrics:
+        raise ConfigError("sweep.metrics: expected a non-empty list (or omit it for all).")
+    clash = [m for m in metrics if m in RESERVED_COLUMNS]
+    if clash:
+        raise ConfigError(f"sweep.metrics: {clash} are table columns, not metrics.")
+    if runner == _DEFAULT_RUNNER:
         # Known before any run for the default runner; another runner's outputs are checked
         # on its first successful run (telecrane.sweep._check_metrics).
         _check_metric_names(metrics)
-    name = sw.get("name", "sweep")
-    if not isinstance(name, str):
-        raise _err("sweep.name", "a string", name, "Quote the name.")
+    return tuple(metrics)
 
-    base = data.get("base", {})
-    if not isinstance(base, Mapping):
-        raise _err("[base]", "a table", base, "Write a [base] table.")
-    _check_keys(base, ("scenario", "disturbance", "set", "config"), "[base]")
-    scenario = base.get("scenario", "paper")
-    if scenario not in _SCENARIO_MODES:
-        raise ConfigError(
-            f"base.scenario: expected one of {list(_SCENARIO_MODES)}, got {scenario!r}."
-        )
-    disturbance = base.get("disturbance", "wind+faults")
-    if disturbance not in DISTURBANCES:
-        raise ConfigError(
-            f"base.disturbance: expected one of {list(DISTURBANCES)}, got {disturbance!r}."
-        )
-    if scenario == "inline" and "disturbance" in base:
-        raise ConfigError(
-            "base.disturbance: only used with base.scenario = 'paper'; an inline base holds its "
-            "disturbances in [base.config]. Remove it."
-        )
-    base_config = base.get("config")
-    if scenario == "inline":
-        if not isinstance(base_config, Mapping):
-            raise ConfigError(
-                "base.config: scenario = 'inline' needs the literal base configuration in a "
-                "[base.config] table."
-            )
-        base_config = copy.deepcopy(dict(base_config))
-    elif base_config is not None:
-        raise ConfigError("base.config: only used with scenario = 'inline'; remove it.")
-    base_set = _parse_set(base.get("set", {}), "base.set")
 
-    ctrls = data.get("controllers")
+def _parse_controllers(ctrls: Any, paper: bool) -> tuple[ControllerEntry, ...]:
+    """The ``[controllers.LABEL]`` tables (``controller``/``alpha`` only with a paper base)."""
     if not isinstance(ctrls, Mapping) or not ctrls:
         raise ConfigError(
             "controllers: expected at least one [controllers.NAME] table, e.g. "
@@ -649,52 +470,33 @@ def parse_spec(data: Mapping[str, Any]) -> SweepSpec:
         if not _LABEL_RE.match(label):
             raise ConfigError(f"{where}: a label may hold letters, digits and _ . + - only.")
         if not isinstance(tab, Mapping):
-            raise _err(where, "a table", tab, "Write [controllers.NAME] with controller = ...")
-        _check_keys(tab, ("controller", "alpha", "set"), where)
+            raise expected(where, "a table", tab, "Write [controllers.NAME] with controller = ...")
+        check_keys(tab, ("controller", "alpha", "set"), where)
         ctrl = tab.get("controller")
-        if scenario == "paper" and not isinstance(ctrl, str):
-            raise _err(f"{where}.controller", "a controller name", ctrl, 'e.g. "nfoc" or "smc".')
-        if scenario == "inline" and ("controller" in tab or "alpha" in tab):
+        if paper and not isinstance(ctrl, str):
+            raise expected(
+                f"{where}.controller", "a controller name", ctrl, 'e.g. "nfoc" or "smc".'
+            )
+        if not paper and ("controller" in tab or "alpha" in tab):
             raise ConfigError(
                 f"{where}: 'controller' and 'alpha' are only used with base.scenario = 'paper'; "
-                "with an inline base set the controller's fields through set = { ... }."
+                "with an inline base (or a scenario file) set the controller's fields through "
+                "set = { ... }."
             )
         alpha = tab.get("alpha")
         if alpha is not None:
-            alpha = _number(alpha, f"{where}.alpha")
+            alpha = real(alpha, f"{where}.alpha")
             if not 0.0 < alpha <= 1.0:
-                raise _err(f"{where}.alpha", "0 < alpha <= 1", alpha, "Use e.g. 0.95.")
+                raise expected(f"{where}.alpha", "0 < alpha <= 1", alpha, "Use e.g. 0.95.")
         entries.append(
             ControllerEntry(
                 label=label,
                 controller=ctrl,
                 alpha=alpha,
-                set=_parse_set(tab.get("set", {}), f"{where}.set"),
+                set=flatten_set(tab.get("set", {}), f"{where}.set"),
             )
         )
-
-    params = data.get("params", {})
-    if not isinstance(params, Mapping):
-        raise _err("[params]", "a table of quantities", params, 'Write [params."plant.mp"].')
-    pspecs = []
-    for path, tab in _flatten_params(params):
-        parse(path)
-        pspecs.append(_parse_dist(path, tab))
-    _check_set_vs_params(base_set, entries, pspecs)
-    return SweepSpec(
-        name=name,
-        draws=draws,
-        seed=seed,
-        design=design,
-        controllers=tuple(entries),
-        params=tuple(pspecs),
-        metrics=metrics,
-        scenario=scenario,
-        disturbance=disturbance,
-        base_set=base_set,
-        base_config=base_config,
-        runner=runner,
-    )
+    return tuple(entries)
 
 
 def _check_set_vs_params(
@@ -715,21 +517,6 @@ def _check_set_vs_params(
                     "draw would replace the fixed value in every run. Keep one of them: "
                     f"remove {path!r} from the set table or its [params] entry."
                 )
-
-
-def _flatten_params(params: Mapping[str, Any]) -> list[tuple[str, Any]]:
-    """``[params."plant.mp"]`` and ``[params.plant.mp]`` both name the path ``plant.mp``."""
-    out: list[tuple[str, Any]] = []
-
-    def walk(node: Mapping[str, Any], prefix: str) -> None:
-        for k, v in node.items():
-            if isinstance(v, Mapping) and "dist" not in v:
-                walk(v, f"{prefix}{k}.")
-            else:
-                out.append((f"{prefix}{k}", v))
-
-    walk(params, "")
-    return out
 
 
 def load_spec(path: str | Path, allow_runner: bool = False) -> SweepSpec:
@@ -763,7 +550,7 @@ def load_spec(path: str | Path, allow_runner: bool = False) -> SweepSpec:
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{p}: not valid TOML: {exc}") from None
     try:
-        spec = parse_spec(data)
+        spec = parse_spec(data, root=p.parent)
     except ConfigError as exc:
         raise ConfigError(f"{p}: {exc}") from None
     if not allow_runner:

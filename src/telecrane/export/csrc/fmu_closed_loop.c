@@ -1,5 +1,5 @@
 /* fmu_closed_loop.c - plant and control law in one FMU: the sampled-data loop of
- * telecrane.simulate (law at t_k = t0 + k Ts from x(t_k), input held, Ts / h RK4 substeps). */
+ * telecrane.simulation (law at t_k = t0 + k Ts from x(t_k), input held, Ts / h RK4 substeps). */
 #include "tc_fmu_parts.h"
 
 typedef struct {

@@ -1,5 +1,6 @@
-/* tc_fmu_model.h - the interface between the generic FMI 2.0 wrapper (fmi2_cs.c) and one kind
- * of telecrane FMU (fmu_plant.c, fmu_controller.c, fmu_closed_loop.c).
+/* tc_fmu_model.h - the interface between the generic FMI wrappers (fmi2_cs.c for FMI 2.0,
+ * fmi3_cs.c for FMI 3.0) and one kind of telecrane FMU (fmu_plant.c, fmu_controller.c,
+ * fmu_closed_loop.c).
  *
  * The wrapper owns the variables (tc_data: every Real and Boolean by value reference, from the
  * generated tc_fmu_vars.h) and the FMI state machine; a model owns its integration state in a
@@ -25,12 +26,12 @@ typedef struct {
 enum { TC_PHASE_INSTANTIATED, TC_PHASE_INIT, TC_PHASE_STEP, TC_PHASE_TERMINATED,
        TC_PHASE_ERROR };
 
-/* bytes of the model's own state (copied as a whole by fmi2GetFMUstate) */
+/* bytes of the model's own state (copied as a whole by fmi2GetFMUstate / fmi3GetFMUState) */
 size_t tc_model_size(void);
 
 /* From the parameters in d: check them, set the initial state and the calculated parameters
  * and outputs at d->t0.  Called in initialization mode before values are read and at
- * fmi2ExitInitializationMode; must be idempotent. */
+ * fmi2/fmi3ExitInitializationMode; must be idempotent. */
 int tc_model_setup(void *m, tc_data *d, char *msg, size_t len);
 
 /* Make the outputs in d current at d->time (after inputs changed or a step). */

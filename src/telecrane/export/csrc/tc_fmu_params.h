@@ -3,7 +3,7 @@
  * The C twins of what Python does before a run: CraneParams validation, the static
  * deformations (63)-(64), the initial state of Section 4.1, the spring references,
  * CraneModel(params, options).packed, WindPulse.packed, ActuatorFaults.for_model(model).packed
- * and holding_inputs (telecrane.crane.scenario).  Tested against those Python paths
+ * and holding_inputs (telecrane.crane.operating_point).  Tested against those Python paths
  * (tests/export/test_fmu_plant_c.py).  No allocation, no global state.
  *
  * Flat parameter arrays (the FMU keeps its variables contiguously in this order):

@@ -90,7 +90,7 @@ static void plant_write(const tc_plant_part *pl, tc_data *d)
     }
 }
 
-/* n RK4 steps of size H / n from t with u held (the substeps of telecrane.simulate) */
+/* n RK4 steps of size H / n from t with u held (the substeps of telecrane.simulation) */
 static int plant_advance(tc_plant_part *pl, double t, double H, long n, const double u[3],
                          char *msg, size_t len)
 {

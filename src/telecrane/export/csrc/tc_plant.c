@@ -1,4 +1,5 @@
-/* tc_plant.c - wind, faults and the RK4 step of tc_plant.h (twins of telecrane.plant). */
+/* tc_plant.c - wind, faults and the RK4 step of tc_plant.h
+ * (twins of telecrane.simulation.plant). */
 #include "tc_plant.h"
 
 enum {

@@ -1,7 +1,7 @@
 /* tc_plant.h - wind pulse (62), actuator faults (8) and the RK4 step of the disturbed plant.
  *
  * The C twins of telecrane.disturbances.wind_force_nb / fault_force_nb and of
- * telecrane.plant.plant_f_nb / rk4_step_nb.  pw[5] = WindPulse.packed,
+ * telecrane.simulation.plant.plant_f_nb / rk4_step_nb.  pw[5] = WindPulse.packed,
  * pf[24] = ActuatorFaults.for_model(model).packed, p = CraneModel.packed.
  */
 #ifndef TC_PLANT_H

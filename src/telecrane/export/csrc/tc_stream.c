@@ -1,21 +1,126 @@
 /* tc_stream.c - the streaming fractional operators of tc_stream.h (twin of stream_step_nb). */
 #include "tc_stream.h"
 
+/* gcc -O3 would vectorize the sweeps below over the exponentials i (an in-order reduction,
+ * lane by lane) instead of over the channel pairs: measured 15 % slower than -O2.  Keep -O3 on
+ * the channel pairs. */
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC optimize("no-tree-loop-vectorize")
+#endif
+
 /* U decayed by exp(-sigma): d U in double (the order of stream_step_nb, bit for bit); in float
  * U + (d - 1) U, since d = 1 - 2e-5 (the slowest exponentials) keeps only 0.3 % of sigma in
- * float32 and the long memory would drift by as much. */
+ * float32 and the long memory would drift by as much.
+ *
+ * Subnormal numbers: x86 CPUs take ~100 cycles per operation on them (no flush-to-zero by
+ * default).  A sample g below the threshold of TC_FLUSH_IN enters the sums as zero: in double
+ * below 1e-200, so that no product of the recurrences reaches the subnormal range (the
+ * smallest exp(-sigma L) of telecrane's tables is ~1e-29); such a sample changes no output by
+ * more than ~1e-190.  In the NFOC's I^{2-alpha} the inputs (RBF activations far from the
+ * errors times Meq^-1 e) were subnormal at 1,041 samples of the paper run, and with them the
+ * sums: 0.4 us per sample.  Float32 also flushes the sums below 1e-30 (their contribution is
+ * far below float32 resolution of any output). */
 #ifdef TC_FLOAT
 #define TC_DECAY_TABLE decay_m1
 #define TC_DECAYED(dk, u) ((u) + (dk) * (u))
-/* Samples and sums below 1e-30 are set to zero: float32 values decaying through the subnormal
- * range cost ~100 cycles per operation on CPUs without flush-to-zero (x86 by default); their
- * contribution is far below float32 resolution of any output. */
-#define TC_FLUSH(v) (TC_FABS(v) < TC_R(1e-30) ? TC_R(0.0) : (v))
+#define TC_FLUSH(v) ((v) * (tc_real)(TC_FABS(v) >= TC_R(1e-30))) /* branch-free: SIMD */
+#define TC_FLUSH_IN(v) TC_FLUSH(v)
 #else
 #define TC_DECAY_TABLE decay
 #define TC_DECAYED(dk, u) ((dk) * (u))
 #define TC_FLUSH(v) (v)
+#define TC_FLUSH_IN(v) (fabs(v) < 1e-200 ? 0.0 : (v))
 #endif
+
+/* ---- the exponential sums of the fast history, one block of channels at a time ----
+ *
+ * Per exponential i and channel c (g = g_{k-L}, the sample leaving the exact window):
+ *     U_i <- d_i U_i + dl_i g,      V_i <- d_i (V_i + U_i) + L dl_i g,
+ *     acc_c += w0_i U_i (every i), then acc_c += w1_i V_i (every i).
+ * Each channel's sum runs over i in the order of stream_step_nb, so C and numba agree to the
+ * last bit; channels are independent, so the sweep goes block by block (4 or 2 channels) with
+ * the block's accumulators in registers over all i.  Each statement is written once per
+ * channel of the block (TC_EACH4, TC_EACH2), all loads before the stores through restrict
+ * pointers, so that compilers pack the block into SIMD registers (SSE2 at -O2, AVX with
+ * -march=native).  For the first moment L = 2 (product trapezoidal, checked by the generator):
+ * L dl g is (dl g) + (dl g), exactly (lag * dl) * g of stream_step_nb. */
+#define TC_EACH4(M) M(0) M(1) M(2) M(3)
+#define TC_EACH2(M) M(0) M(1)
+/* plain: the new U of channel j, then its store and its term of the sum */
+#define TC_U_NEW(j) const tc_real un##j = TC_FLUSH(TC_DECAYED(dk, Ui[j]) + dl * g##j);
+#define TC_U_PUT(j)                                                                           \
+    Ui[j] = un##j;                                                                            \
+    a##j += w0 * un##j;
+/* moment: the old U and V + U of channel j and dl g, then the new U and V, stores and sum */
+#define TC_UV_OLD(j)                                                                          \
+    const tc_real uo##j = Ui[j];                                                              \
+    const tc_real vo##j = Vi[j] + uo##j;                                                      \
+    const tc_real t##j = dl * g##j;
+#define TC_UV_NEW(j)                                                                          \
+    const tc_real un##j = TC_FLUSH(TC_DECAYED(dk, uo##j) + t##j);                             \
+    const tc_real vn##j = TC_FLUSH(TC_DECAYED(dk, vo##j) + (t##j + t##j));
+#define TC_UV_PUT(j)                                                                          \
+    Vi[j] = vn##j;                                                                            \
+    Ui[j] = un##j;                                                                            \
+    a##j += w0 * un##j;
+/* the first-moment terms of the sum, after every U term */
+#define TC_V_SUM(j) a##j += w1 * Vi[j];
+/* the loop over the exponentials of one block: `body` sees dk, dl, w0, Ui (and Vi: moment) */
+#define TC_SWEEP_U(body)                                                                      \
+    for (i = 0; i < op->n_exp; ++i) {                                                         \
+        const tc_real dk = op->TC_DECAY_TABLE[i], dl = op->decay_lag[i], w0 = op->w0[i];      \
+        tc_real *restrict Ui = U + (long)i * cs;                                              \
+        body                                                                                  \
+    }
+#define TC_SWEEP_UV(body)                                                                     \
+    for (i = 0; i < op->n_exp; ++i) {                                                         \
+        const tc_real dk = op->TC_DECAY_TABLE[i], dl = op->decay_lag[i], w0 = op->w0[i];      \
+        tc_real *restrict Ui = U + (long)i * cs;                                              \
+        tc_real *restrict Vi = V + (long)i * cs;                                              \
+        body                                                                                  \
+    }
+#define TC_VSWEEP(body)                                                                       \
+    for (i = 0; i < op->n_exp; ++i) {                                                         \
+        const tc_real w1 = op->w1[i];                                                         \
+        const tc_real *restrict Vi = V + (long)i * cs;                                        \
+        body                                                                                  \
+    }
+
+/* Channels c .. c+3 of U (and V: moment) with g = gold, accumulated onto acc (4 each). */
+static void sums4(const tc_stream *op, long cs, tc_real *restrict U, tc_real *restrict V,
+                  const tc_real *restrict gold, tc_real *restrict acc)
+{
+    const tc_real g0 = gold[0], g1 = gold[1], g2 = gold[2], g3 = gold[3];
+    tc_real a0 = acc[0], a1 = acc[1], a2 = acc[2], a3 = acc[3];
+    int i;
+    if (op->moment) {
+        TC_SWEEP_UV(TC_EACH4(TC_UV_OLD) TC_EACH4(TC_UV_NEW) TC_EACH4(TC_UV_PUT))
+        TC_VSWEEP(TC_EACH4(TC_V_SUM))
+    } else {
+        TC_SWEEP_U(TC_EACH4(TC_U_NEW) TC_EACH4(TC_U_PUT))
+    }
+    acc[0] = a0;
+    acc[1] = a1;
+    acc[2] = a2;
+    acc[3] = a3;
+}
+
+/* The same for a block of 2 channels. */
+static void sums2(const tc_stream *op, long cs, tc_real *restrict U, tc_real *restrict V,
+                  const tc_real *restrict gold, tc_real *restrict acc)
+{
+    const tc_real g0 = gold[0], g1 = gold[1];
+    tc_real a0 = acc[0], a1 = acc[1];
+    int i;
+    if (op->moment) {
+        TC_SWEEP_UV(TC_EACH2(TC_UV_OLD) TC_EACH2(TC_UV_NEW) TC_EACH2(TC_UV_PUT))
+        TC_VSWEEP(TC_EACH2(TC_V_SUM))
+    } else {
+        TC_SWEEP_U(TC_EACH2(TC_U_NEW) TC_EACH2(TC_U_PUT))
+    }
+    acc[0] = a0;
+    acc[1] = a1;
+}
 
 static long n_buf(const tc_stream *op)
 {
@@ -63,6 +168,66 @@ static tc_real start_weight(const tc_stream *op, long k)
     return TC_R(0.0);
 }
 
+/* Exact history: out = sum_{m<k} omega_m g_{k-m}, every g kept in buf (row k: this sample). */
+static void exact_sum(const tc_stream *op, long k, tc_real *buf, const tc_real *g, tc_real *out)
+{
+    const int cn = op->n_channels;
+    int c;
+    long m;
+    for (c = 0; c < cn; ++c) {
+        buf[k * cn + c] = g[c];
+        out[c] = TC_R(0.0);
+    }
+    for (m = 0; m < k; ++m) { /* m = k (g_0 = 0) contributes nothing */
+        const tc_real w = op->omega[m];
+        const tc_real *row = buf + (k - m) * cn;
+        for (c = 0; c < cn; ++c) {
+            out[c] += w * row[c];
+        }
+    }
+}
+
+/* Fast history: the last L terms exactly (a ring of L rows in buf), the older ones in the
+ * exponential sums U, V.  g_{k-L} (the ring slot about to be overwritten, kept in gold) moves
+ * into the sums and their weighted sum is accumulated in the same sweep over the state.  Every
+ * sum runs in the order of stream_step_nb (recent terms, the U terms, the V terms). */
+static void fast_sum(const tc_stream *op, long k, tc_real *buf, tc_real *U, const tc_real *g,
+                     tc_real *out)
+{
+    const int cn = op->n_channels;
+    const int lag = op->lag;
+    const long cs = exp_stride(op);
+    const long mloc = k < lag - 1 ? k : lag - 1;
+    tc_real *V = op->moment ? U + (long)op->n_exp * cs : (tc_real *)0;
+    tc_real *gl = buf + (k % lag) * cn;
+    tc_real gold[TC_STREAM_MAX_CHANNELS], acc[TC_STREAM_MAX_CHANNELS];
+    int c;
+    long m;
+    gold[cs - 1] = TC_R(0.0); /* the pad channel of an odd count stays zero */
+    acc[cs - 1] = TC_R(0.0);
+    for (c = 0; c < cn; ++c) {
+        gold[c] = gl[c];
+        gl[c] = TC_FLUSH_IN(g[c]);
+        acc[c] = TC_R(0.0);
+    }
+    for (m = 0; m <= mloc; ++m) {
+        const tc_real w = op->omega[m];
+        const tc_real *row = buf + ((k - m) % lag) * cn;
+        for (c = 0; c < cn; ++c) {
+            acc[c] += w * row[c];
+        }
+    }
+    for (c = 0; c + 4 <= cs; c += 4) {
+        sums4(op, cs, U + c, V ? V + c : V, gold + c, acc + c);
+    }
+    if (c < cs) {
+        sums2(op, cs, U + c, V ? V + c : V, gold + c, acc + c);
+    }
+    for (c = 0; c < cn; ++c) {
+        out[c] = acc[c];
+    }
+}
+
 int tc_stream_step(const tc_stream *op, long k, tc_real *mem, const tc_real *f, tc_real *out)
 {
     const int cn = op->n_channels;
@@ -70,12 +235,9 @@ int tc_stream_step(const tc_stream *op, long k, tc_real *mem, const tc_real *f, 
     tc_real *f0 = mem;
     tc_real *fprev = mem + cn;
     tc_real *buf = mem + 2 * cn;
-    const long cs = exp_stride(op);
-    tc_real *U = buf + n_buf(op) * cn;
-    tc_real *V = U + (long)op->n_exp * cs;
+    tc_real g[TC_STREAM_MAX_CHANNELS];
     tc_real e, s;
-    int c, i;
-    long m;
+    int c;
     if (k < 0 || k >= op->n_max || cn > TC_STREAM_MAX_CHANNELS) {
         return 1;
     }
@@ -91,106 +253,21 @@ int tc_stream_step(const tc_stream *op, long k, tc_real *mem, const tc_real *f, 
         }
         return 0;
     }
-    if (op->history == TC_HIST_EXACT) {
-        for (c = 0; c < cn; ++c) {
-            if (k == 0) {
-                buf[c] = TC_R(0.0);
-            } else {
-                buf[k * cn + c] = diff ? f[c] - fprev[c] : f[c];
-            }
-            out[c] = TC_R(0.0);
-        }
-        for (m = 0; m < k; ++m) { /* m = k (g_0 = 0) contributes nothing */
-            const tc_real w = op->omega[m];
-            const tc_real *row = buf + (k - m) * cn;
-            for (c = 0; c < cn; ++c) {
-                out[c] += w * row[c];
-            }
-        }
-    } else {
-        const int lag = op->lag;
-        const long r = k % lag;
-        const long mloc = k < lag - 1 ? k : lag - 1;
-        tc_real *gl = buf + r * cn;
-        /* The recent terms first, then the history: g_{k-L} (the ring slot about to be
-         * overwritten, kept in gold) moves into the exponential sums and their weighted sum is
-         * accumulated in the same sweep over the state. Every sum runs in the order of
-         * stream_step_nb (recent terms, the U terms, the V terms), so the two agree to the last
-         * bit; the accumulators are local arrays the compiler keeps apart from the state. */
-        tc_real gold[TC_STREAM_MAX_CHANNELS], acc[TC_STREAM_MAX_CHANNELS];
-        gold[cs - 1] = TC_R(0.0); /* the pad channel of an odd count stays zero */
-        acc[cs - 1] = TC_R(0.0);
-        for (c = 0; c < cn; ++c) {
-            tc_real g;
-            gold[c] = gl[c];
-            if (k == 0) {
-                g = TC_R(0.0);
-            } else if (diff) {
-                g = f[c] - fprev[c];
-            } else {
-                g = f[c];
-            }
-            gl[c] = TC_FLUSH(g);
-            acc[c] = TC_R(0.0);
-        }
-        for (m = 0; m <= mloc; ++m) {
-            const tc_real w = op->omega[m];
-            const tc_real *row = buf + ((k - m) % lag) * cn;
-            for (c = 0; c < cn; ++c) {
-                acc[c] += w * row[c];
-            }
-        }
-        if (op->moment) {
-            const tc_real lagr = (tc_real)lag;
-            for (i = 0; i < op->n_exp; ++i) {
-                const tc_real dk = op->TC_DECAY_TABLE[i];
-                const tc_real dl = op->decay_lag[i];
-                const tc_real ldl = lagr * dl;
-                const tc_real w0 = op->w0[i];
-                tc_real *Ui = U + (long)i * cs;
-                tc_real *Vi = V + (long)i * cs;
-                for (c = 0; c < cs; c += 2) {
-                    const tc_real ua = Ui[c], ub = Ui[c + 1];
-                    const tc_real va = Vi[c] + ua, vb = Vi[c + 1] + ub;
-                    const tc_real una = TC_FLUSH(TC_DECAYED(dk, ua) + dl * gold[c]);
-                    const tc_real unb = TC_FLUSH(TC_DECAYED(dk, ub) + dl * gold[c + 1]);
-                    Vi[c] = TC_FLUSH(TC_DECAYED(dk, va) + ldl * gold[c]);
-                    Vi[c + 1] = TC_FLUSH(TC_DECAYED(dk, vb) + ldl * gold[c + 1]);
-                    Ui[c] = una;
-                    Ui[c + 1] = unb;
-                    acc[c] += w0 * una;
-                    acc[c + 1] += w0 * unb;
-                }
-            }
-            for (i = 0; i < op->n_exp; ++i) {
-                const tc_real w1 = op->w1[i];
-                const tc_real *Vi = V + (long)i * cs;
-                for (c = 0; c < cs; c += 2) {
-                    acc[c] += w1 * Vi[c];
-                    acc[c + 1] += w1 * Vi[c + 1];
-                }
-            }
+    /* first: the start weight's chain of dependent operations (the Horner sum of the
+     * product-trapezoidal rule) overlaps the sweep over the sums in an out-of-order CPU */
+    e = start_weight(op, k);
+    for (c = 0; c < cn; ++c) { /* the convolution input g_k (g_0 = 0) */
+        if (k == 0) {
+            g[c] = TC_R(0.0);
         } else {
-            for (i = 0; i < op->n_exp; ++i) {
-                const tc_real dk = op->TC_DECAY_TABLE[i];
-                const tc_real dl = op->decay_lag[i];
-                const tc_real w0 = op->w0[i];
-                tc_real *Ui = U + (long)i * cs;
-                for (c = 0; c < cs; c += 2) {
-                    const tc_real una = TC_FLUSH(TC_DECAYED(dk, Ui[c]) + dl * gold[c]);
-                    const tc_real unb = TC_FLUSH(TC_DECAYED(dk, Ui[c + 1]) + dl * gold[c + 1]);
-                    Ui[c] = una;
-                    Ui[c + 1] = unb;
-                    acc[c] += w0 * una;
-                    acc[c + 1] += w0 * unb;
-                }
-            }
-        }
-        for (c = 0; c < cn; ++c) {
-            out[c] = acc[c];
+            g[c] = diff ? f[c] - fprev[c] : f[c];
         }
     }
-    e = start_weight(op, k);
+    if (op->history == TC_HIST_EXACT) {
+        exact_sum(op, k, buf, g, out);
+    } else {
+        fast_sum(op, k, buf, buf + n_buf(op) * cn, g, out);
+    }
     s = op->scale;
     for (c = 0; c < cn; ++c) {
         out[c] = s * (out[c] + e * f0[c]);

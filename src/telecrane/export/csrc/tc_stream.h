@@ -18,8 +18,10 @@
  *
  * The operator (tc_stream) is constant data; its state is a caller-owned block of
  * tc_stream_mem_size() reals laid out as f0[c], fprev[c], buf[n_buf][c], U[n_exp][cs],
- * V[n_exp or 0][cs] (cs = c rounded up to even: the sums are swept in channel pairs, which
- * compilers pack into SIMD registers even at -O2); the sample index k is the caller's.
+ * V[n_exp or 0][cs] (cs = c rounded up to even: the sums are swept in blocks of 4 and 2
+ * channels, which compilers pack into SIMD registers even at -O2); the sample index k is the
+ * caller's.  -march=native lets the compiler use wider SIMD (AVX) with the same numbers:
+ * -std=c99 keeps gcc from contracting a * b + c into fused multiply-adds (docs/export.md).
  */
 #ifndef TC_STREAM_H
 #define TC_STREAM_H

@@ -48,7 +48,7 @@ class LawContext:
     scenario: Any
     """The :class:`telecrane.scenario.Scenario`."""
     setup: Any
-    """Its resolved set-up (``telecrane.simulate._setup``: plant, nominal, x0, ref, n, ...)."""
+    """Its resolved set-up (``telecrane.simulation.prepare``: plant, nominal, x0, ref, n, ...)."""
     params: Any
     """The compiled controller's parameter tuple (limits unwrapped)."""
     state: Any

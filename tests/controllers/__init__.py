@@ -1,0 +1,1 @@
+"""Tests of the controllers: NumPy and compiled paths, limits, registry."""

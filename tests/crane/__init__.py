@@ -1,0 +1,1 @@
+"""Tests of the crane model: parameters, dynamics, kernels, drawing, SymPy cross-check."""

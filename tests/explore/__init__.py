@@ -1,0 +1,1 @@
+"""Tests of ``telecrane explore``: settings, command line, browser."""

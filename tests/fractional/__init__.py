@@ -1,0 +1,1 @@
+"""Tests of the fractional operators, methods, streams and the fractional ODE solver."""

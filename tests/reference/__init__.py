@@ -1,0 +1,1 @@
+"""Reference data of the crane model and the script that generates it."""

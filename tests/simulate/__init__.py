@@ -1,0 +1,1 @@
+"""Tests of the simulation drivers: engines, closed loop, loop cache, command line."""

@@ -1,0 +1,1 @@
+"""Tests of the robustness sweeps (a stand-in runner and real runs)."""
