@@ -12,8 +12,10 @@
 
 The C code: ``csrc/fmi2_cs.c`` (the generic FMI 2.0 wrapper, its declarations in
 ``csrc/tc_fmi2.h``, written from the standard) or ``csrc/fmi3_cs.c`` and
-``csrc/fmi3_unsupported.c`` (FMI 3.0, declarations in ``csrc/tc_fmi3.h``), on the same model
-interface ``csrc/tc_fmu_model.h``; ``csrc/tc_fmu_params.[ch]`` (parameters ->
+``csrc/fmi3_unsupported.c`` (FMI 3.0, declarations in ``csrc/tc_fmi3.h``), each only its
+version's API surface on the shared core ``csrc/tc_fmu_core.[ch]`` (instance set-up, start
+values, state machine, value access, stepping, FMU state) and the same model interface
+``csrc/tc_fmu_model.h``; ``csrc/tc_fmu_params.[ch]`` (parameters ->
 packed vectors, initial equilibrium, holding inputs), ``csrc/tc_fmu_parts.h`` (plant and
 controller halves) and one model file per kind (``fmu_plant.c``, ``fmu_controller.c``,
 ``fmu_closed_loop.c``); the crane (``tc_crane.[ch]``), wind, faults and RK4 (``tc_plant.[ch]``)
@@ -53,10 +55,12 @@ __all__ = ["FMI_VERSIONS", "KINDS", "build_fmu", "platform_dir"]
 
 #: The FMI versions :func:`build_fmu` writes.
 FMI_VERSIONS = (2, 3)
+#: The FMI-version independent core the wrappers share (instance, state machine, values, steps).
+_CORE = ("tc_fmu_model.h", "tc_fmu_parts.h", "tc_fmu_core.h", "tc_fmu_core.c")
 #: The FMI layer per version (the rest of the sources are shared).
 _COMMON = {
-    2: ("tc_fmi2.h", "tc_fmu_model.h", "tc_fmu_parts.h", "fmi2_cs.c"),
-    3: ("tc_fmi3.h", "tc_fmu_model.h", "tc_fmu_parts.h", "fmi3_cs.c", "fmi3_unsupported.c"),
+    2: ("tc_fmi2.h", *_CORE, "fmi2_cs.c"),
+    3: ("tc_fmi3.h", *_CORE, "fmi3_cs.c", "fmi3_unsupported.c"),
 }
 _PLANT = (
     "tc_real.h",

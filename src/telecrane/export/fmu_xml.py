@@ -65,6 +65,41 @@ def _num(x: float) -> str:
     return repr(float(x))
 
 
+def _common_elements(
+    root: ET.Element, vs: list[FmuVariable], units: tuple[str, ...], t_end: float, step: float
+) -> ET.Element:
+    """The elements FMI 2.0 and 3.0 share after the co-simulation one: unit definitions (with
+    ``units``), log categories, default experiment; returns the empty ``ModelVariables``."""
+    _units(root, vs, units)
+    lc = ET.SubElement(root, "LogCategories")
+    ET.SubElement(lc, "Category", {"name": "logStatusError", "description": "errors"})
+    ET.SubElement(
+        root,
+        "DefaultExperiment",
+        {"startTime": "0.0", "stopTime": _num(t_end), "stepSize": _num(step)},
+    )
+    return ET.SubElement(root, "ModelVariables")
+
+
+def _var_attrs(v: FmuVariable, vr: int) -> dict[str, str]:
+    """The attributes of a model variable that FMI 2.0 and 3.0 share, in document order."""
+    attrs = {
+        "name": v.name,
+        "valueReference": str(vr),
+        "description": v.description,
+        "causality": v.causality,
+        "variability": v.variability,
+    }
+    if v.initial is not None:
+        attrs["initial"] = v.initial
+    return attrs
+
+
+def _start(v: FmuVariable, start: float | bool) -> str:
+    """The start value ``start`` of ``v`` as XML text."""
+    return ("true" if start else "false") if v.type == "Boolean" else _num(start)
+
+
 def model_description_xml(
     vs: list[FmuVariable],
     *,
@@ -106,33 +141,14 @@ def model_description_xml(
     sf = ET.SubElement(cs, "SourceFiles")
     for name in sources:
         ET.SubElement(sf, "File", {"name": name})
-    _units(root, vs)
-    lc = ET.SubElement(root, "LogCategories")
-    ET.SubElement(lc, "Category", {"name": "logStatusError", "description": "errors"})
-    ET.SubElement(
-        root,
-        "DefaultExperiment",
-        {"startTime": "0.0", "stopTime": _num(t_end), "stepSize": _num(step)},
-    )
-    mv = ET.SubElement(root, "ModelVariables")
+    mv = _common_elements(root, vs, (), t_end, step)
     for v, vr in zip(vs, value_references(vs)):
-        attrs = {
-            "name": v.name,
-            "valueReference": str(vr),
-            "description": v.description,
-            "causality": v.causality,
-            "variability": v.variability,
-        }
-        if v.initial is not None:
-            attrs["initial"] = v.initial
-        sv = ET.SubElement(mv, "ScalarVariable", attrs)
+        sv = ET.SubElement(mv, "ScalarVariable", _var_attrs(v, vr))
         t = ET.SubElement(sv, v.type)
         if v.unit is not None:
             t.set("unit", v.unit)
         if v.start is not None:
-            t.set(
-                "start", ("true" if v.start else "false") if v.type == "Boolean" else _num(v.start)
-            )
+            t.set("start", _start(v, v.start))
     ms = ET.SubElement(root, "ModelStructure")
     outs = ET.SubElement(ms, "Outputs")
     inputs = [str(i + 1) for i, v in enumerate(vs) if v.causality == "input"]
@@ -211,15 +227,7 @@ def model_description_xml3(
             "hasEventMode": "false",
         },
     )
-    _units(root, vs, ("s",))  # "s": the unit of time
-    lc = ET.SubElement(root, "LogCategories")
-    ET.SubElement(lc, "Category", {"name": "logStatusError", "description": "errors"})
-    ET.SubElement(
-        root,
-        "DefaultExperiment",
-        {"startTime": "0.0", "stopTime": _num(t_end), "stepSize": _num(step)},
-    )
-    mv = ET.SubElement(root, "ModelVariables")
+    mv = _common_elements(root, vs, ("s",), t_end, step)  # "s": the unit of time
     vrs = value_references3(vs)
     time_vr = str(len(vs))
     ET.SubElement(
@@ -235,21 +243,11 @@ def model_description_xml3(
         },
     )
     for v, vr in zip(vs, vrs):
-        attrs = {
-            "name": v.name,
-            "valueReference": str(vr),
-            "description": v.description,
-            "causality": v.causality,
-            "variability": v.variability,
-        }
-        if v.initial is not None:
-            attrs["initial"] = v.initial
+        attrs = _var_attrs(v, vr)
         if v.unit is not None:
             attrs["unit"] = v.unit
         if v.start is not None:
-            attrs["start"] = (
-                ("true" if v.start else "false") if v.type == "Boolean" else _num(v.start)
-            )
+            attrs["start"] = _start(v, v.start)
         ET.SubElement(mv, "Float64" if v.type == "Real" else "Boolean", attrs)
     ms = ET.SubElement(root, "ModelStructure")
     inputs = [str(vr) for v, vr in zip(vs, vrs) if v.causality == "input"]
@@ -323,7 +321,7 @@ def vars_header(
     kinds = ", ".join(str(_KIND_CODE[v.causality]) for v in reals)
     bstarts = ", ".join("1" if v.start else "0" for v in bools) or "0"
     lines += [
-        "#ifdef TC_FMU_DEFINE_TABLES /* only in fmi2_cs.c or fmi3_cs.c */",
+        "#ifdef TC_FMU_DEFINE_TABLES /* only in tc_fmu_core.c */",
         f"static const double tc_real_start[TC_NR] = {{\n    {starts}}};",
         f"static const unsigned char tc_real_kind[TC_NR] = {{{kinds}}};",
         f"static const int tc_bool_start[TC_NB > 0 ? TC_NB : 1] = {{{bstarts}}};",

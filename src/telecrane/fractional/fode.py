@@ -163,6 +163,44 @@ def _as_state(v, d: int, where: str, n: int) -> np.ndarray:
     return v
 
 
+def _check_arguments(
+    f: Callable | CPUDispatcher,
+    y0: float | np.ndarray,
+    alpha: float,
+    h: float,
+    n_steps: int,
+    history: str,
+    corrector_iterations: int,
+) -> tuple[np.ndarray, bool]:
+    """The checks of :func:`solve_fode`: y0 as a (d,) array, and whether it was a scalar."""
+    if isinstance(alpha, bool) or not isinstance(alpha, int | float) or not 0 < alpha <= 1:
+        raise ConfigError(f"solve_fode: expected 0 < alpha <= 1, got alpha={alpha!r}")
+    if isinstance(h, bool) or not isinstance(h, int | float) or not (math.isfinite(h) and h > 0):
+        raise ConfigError(f"solve_fode: expected a step h > 0 (s), got {h!r}")
+    if isinstance(n_steps, bool) or not isinstance(n_steps, int | np.integer) or n_steps < 1:
+        raise ConfigError(f"solve_fode: expected n_steps an integer >= 1, got {n_steps!r}")
+    if history not in ("fast", "exact"):
+        raise ConfigError(f"solve_fode: expected history 'fast' or 'exact', got {history!r}")
+    if (
+        isinstance(corrector_iterations, bool)
+        or not isinstance(corrector_iterations, int)
+        or corrector_iterations < 1
+    ):
+        raise ConfigError(
+            f"solve_fode: expected corrector_iterations >= 1, got {corrector_iterations!r}"
+        )
+    if not callable(f):
+        raise ConfigError(f"solve_fode: expected a callable f(t, y), got {f!r}")
+    y0a = np.asarray(y0, dtype=float)
+    scalar = y0a.ndim == 0
+    y0v = np.ascontiguousarray(y0a.reshape(-1))
+    if y0v.ndim != 1 or y0v.size == 0 or (not scalar and y0a.ndim != 1):
+        raise ConfigError(f"solve_fode: expected y0 a scalar or shape (d,), got {y0a.shape}")
+    if not np.all(np.isfinite(y0v)):
+        raise ConfigError(f"solve_fode: expected a finite y0, got {y0v}")
+    return y0v, scalar
+
+
 def solve_fode(
     f: Callable[[float, np.ndarray], np.ndarray],
     y0,
@@ -199,31 +237,7 @@ def solve_fode(
     FODESolution
         ``t`` (n_steps + 1,) and ``y`` (n_steps + 1, d) (or (n_steps + 1,) for scalar y0).
     """
-    if isinstance(alpha, bool) or not isinstance(alpha, int | float) or not 0 < alpha <= 1:
-        raise ConfigError(f"solve_fode: expected 0 < alpha <= 1, got alpha={alpha!r}")
-    if isinstance(h, bool) or not isinstance(h, int | float) or not (math.isfinite(h) and h > 0):
-        raise ConfigError(f"solve_fode: expected a step h > 0 (s), got {h!r}")
-    if isinstance(n_steps, bool) or not isinstance(n_steps, int | np.integer) or n_steps < 1:
-        raise ConfigError(f"solve_fode: expected n_steps an integer >= 1, got {n_steps!r}")
-    if history not in ("fast", "exact"):
-        raise ConfigError(f"solve_fode: expected history 'fast' or 'exact', got {history!r}")
-    if (
-        isinstance(corrector_iterations, bool)
-        or not isinstance(corrector_iterations, int)
-        or corrector_iterations < 1
-    ):
-        raise ConfigError(
-            f"solve_fode: expected corrector_iterations >= 1, got {corrector_iterations!r}"
-        )
-    if not callable(f):
-        raise ConfigError(f"solve_fode: expected a callable f(t, y), got {f!r}")
-    y0a = np.asarray(y0, dtype=float)
-    scalar = y0a.ndim == 0
-    y0v = np.ascontiguousarray(y0a.reshape(-1))
-    if y0v.ndim != 1 or y0v.size == 0 or (not scalar and y0a.ndim != 1):
-        raise ConfigError(f"solve_fode: expected y0 a scalar or shape (d,), got {y0a.shape}")
-    if not np.all(np.isfinite(y0v)):
-        raise ConfigError(f"solve_fode: expected a finite y0, got {y0v}")
+    y0v, scalar = _check_arguments(f, y0, alpha, h, n_steps, history, corrector_iterations)
     a = float(alpha)
     h = float(h)
     N = int(n_steps)

@@ -187,10 +187,8 @@ def stream_step_nb(params, state, f, out):  # pragma: no cover - compiled
         U = state.U
         V = state.V
         n_exp = params.decay.shape[0]
-        # g_{k-L} sits in the ring slot about to be overwritten: move it into the history.
-        # A sample below FLUSH_BELOW enters the sums as zero (the slot is rewritten below):
-        # the recurrences would otherwise carry it into the subnormal range, where x86 CPUs
-        # take ~100 cycles per operation, and it changes no value by more than ~1e-190.
+        # g_{k-L} sits in the ring slot about to be overwritten: move it into the history
+        # (below FLUSH_BELOW as zero: no subnormal arithmetic in the recurrences)
         for c in range(c_n):
             if abs(buf[r, c]) < FLUSH_BELOW:
                 buf[r, c] = 0.0
@@ -430,73 +428,88 @@ def stream(
     h = float(h)
     n_channels = int(n_channels)
     n_max = int(n_max)
+    t = _operator_tables(op, h, n_max, history)
+    if history == "exact":
+        empty = np.zeros(0)
+        params = StreamParams(
+            t.kind, HISTORY_EXACT, n_channels, n_max, t.lag, t.scale, t.omega, t.extra,
+            empty, empty, empty, empty, t.moment,
+        )  # fmt: skip
+        return Stream(op, h, n_channels, n_max, history, float(tol), params, 0.0)
+    sigma, w0, w1, err = _history_weights(t, n_max, float(tol))
+    params = StreamParams(
+        t.kind, HISTORY_FAST, n_channels, n_max, t.lag, t.scale, t.omega[: max(t.lag, 1)].copy(),
+        t.extra, np.exp(-sigma), np.exp(-sigma * t.lag), w0, w1, t.moment,
+    )  # fmt: skip
+    return Stream(op, h, n_channels, n_max, history, float(tol), params, err)
+
+
+class _Tables(NamedTuple):
+    """The quadrature of one operator: what :func:`stream` packs into its parameters."""
+
+    kind: int
+    scale: float
+    omega: np.ndarray
+    extra: np.ndarray
+    lag: int
+    beta: float
+    moment: int
+    order: float  # nu of a derivative, mu of an integral
+
+
+def _operator_tables(
+    op: CaputoDerivative | RiemannLiouvilleDerivative | FractionalIntegral,
+    h: float,
+    n_max: int,
+    history: str,
+) -> _Tables:
+    """The L1 (derivatives) or product-trapezoidal (integrals) weights of ``op`` on ``n_max``."""
     moment = 0
     if isinstance(op, CaputoDerivative | RiemannLiouvilleDerivative):
         nu = op.nu
         kind = KIND_CAPUTO if isinstance(op, CaputoDerivative) else KIND_RL
-        scale = l1_scale(nu, h)
-        omega = l1_weights(nu, n_max)
         extra = l1_extra(nu, n_max) if kind == KIND_RL else np.zeros(n_max)
-        lag = 1
-        beta = nu
-    elif isinstance(op, FractionalIntegral):
-        mu = op.mu
-        kind = KIND_INTEGRAL
-        scale = pt_scale(mu, h)
-        omega = pt_weights(mu, n_max)
-        extra = pt_endpoint(mu, n_max)
-        lag = 2
-        if mu <= 1.0:
-            beta = 1.0 - mu
-        elif mu <= 2.0:
-            beta = 2.0 - mu
-            moment = 1
-        else:
-            beta = -1.0
-            if history == "fast":
-                raise ConfigError(
-                    f"stream: the fast history supports FractionalIntegral(mu) for 0 < mu <= 2, "
-                    f"got mu={mu!r}; use history='exact' or compose I^mu = I^1 I^(mu-1)"
-                )
-    else:
+        if kind == KIND_RL and nu == 0.0:
+            kind = KIND_IDENTITY
+        return _Tables(kind, l1_scale(nu, h), l1_weights(nu, n_max), extra, 1, nu, 0, nu)
+    if not isinstance(op, FractionalIntegral):
         raise ConfigError(
             "stream: expected a CaputoDerivative, RiemannLiouvilleDerivative or "
             f"FractionalIntegral, got {op!r}"
         )
-    if kind == KIND_RL and nu == 0.0:
-        kind = KIND_IDENTITY
-    empty = np.zeros(0)
-    if history == "exact":
-        params = StreamParams(
-            kind, HISTORY_EXACT, n_channels, n_max, lag, scale, omega, extra,
-            empty, empty, empty, empty, moment,
-        )  # fmt: skip
-        return Stream(op, h, n_channels, n_max, history, float(tol), params, 0.0)
-
-    if kind == KIND_IDENTITY or (kind != KIND_INTEGRAL and nu == 1.0):
-        # identity, or b_m = 0 for m >= 1 (nu = 1): no history at all
-        sigma = np.zeros(0)
-        w0 = np.zeros(0)
-        w1 = np.zeros(0)
-        err = 0.0
+    mu = op.mu
+    if mu <= 1.0:
+        beta = 1.0 - mu
+    elif mu <= 2.0:
+        beta = 2.0 - mu
+        moment = 1
     else:
-        soe = soe_power_kernel(beta, float(n_max + 1), float(tol))
-        sigma, wk, err = soe.sigma, soe.weight, soe.error
-        if kind != KIND_INTEGRAL:
-            w0 = (1.0 - nu) * wk * _phi_rect(sigma)
-            w1 = np.zeros_like(sigma)
-        else:
-            A, B = _hat_moments(sigma)
-            c = mu * (mu + 1.0)
-            if moment:
-                # (m+u)^(mu-1) = (m+u) (m+u)^-beta:  e^{-sigma m} (m A + B)
-                w1 = c * wk * A
-                w0 = c * wk * B
-            else:
-                w0 = c * wk * A
-                w1 = np.zeros_like(sigma)
-    params = StreamParams(
-        kind, HISTORY_FAST, n_channels, n_max, lag, scale, omega[: max(lag, 1)].copy(),
-        extra, np.exp(-sigma), np.exp(-sigma * lag), w0, w1, moment,
+        beta = -1.0
+        if history == "fast":
+            raise ConfigError(
+                f"stream: the fast history supports FractionalIntegral(mu) for 0 < mu <= 2, "
+                f"got mu={mu!r}; use history='exact' or compose I^mu = I^1 I^(mu-1)"
+            )
+    return _Tables(
+        KIND_INTEGRAL, pt_scale(mu, h), pt_weights(mu, n_max), pt_endpoint(mu, n_max), 2, beta,
+        moment, mu,
     )  # fmt: skip
-    return Stream(op, h, n_channels, n_max, history, float(tol), params, err)
+
+
+def _history_weights(
+    t: _Tables, n_max: int, tol: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """Exponents sigma and weights (w0, w1) of the fast history, and the kernel's error."""
+    if t.kind == KIND_IDENTITY or (t.kind != KIND_INTEGRAL and t.order == 1.0):
+        # identity, or b_m = 0 for m >= 1 (nu = 1): no history at all
+        return np.zeros(0), np.zeros(0), np.zeros(0), 0.0
+    soe = soe_power_kernel(t.beta, float(n_max + 1), tol)
+    sigma, wk, err = soe.sigma, soe.weight, soe.error
+    if t.kind != KIND_INTEGRAL:
+        return sigma, (1.0 - t.order) * wk * _phi_rect(sigma), np.zeros_like(sigma), err
+    A, B = _hat_moments(sigma)
+    c = t.order * (t.order + 1.0)
+    if t.moment:
+        # (m+u)^(mu-1) = (m+u) (m+u)^-beta:  e^{-sigma m} (m A + B)
+        return sigma, c * wk * B, c * wk * A, err
+    return sigma, c * wk * A, np.zeros_like(sigma), err

@@ -1,48 +1,30 @@
 /* fmi2_cs.c - the generic FMI 2.0 co-simulation wrapper of the telecrane FMUs.
  *
- * Implements every function of tc_fmi2.h on top of the model interface of tc_fmu_model.h:
- * instance life cycle, the state machine (instantiated -> initialization mode -> step mode ->
- * terminated), value access by value reference with causality checks from the generated
- * tc_fmu_vars.h, FMU state get/set/serialize (one flat copy: no pointers inside), logging.
+ * Implements every function of tc_fmi2.h: the FMI 2.0 API surface (callbacks, logging, value
+ * reference types, status codes) on the version-independent core of tc_fmu_core.h (instance
+ * set-up, state machine, value access with causality checks, stepping, the flat FMU state).
  * Model exchange, Integer and String variables are not provided (fmi2Error).
  */
-#include <math.h>
-#include <stdio.h>
 #include <string.h>
 
 #include "tc_fmi2.h"
-#define TC_FMU_DEFINE_TABLES
-#include "tc_fmu_model.h"
-
-#define TC_MSG_LEN 512
+#include "tc_fmu_core.h"
 
 typedef struct {
+    tc_core core; /* first: a tc_instance pointer is a tc_core pointer */
     fmi2CallbackFunctions cb;
-    char name[128];
-    int logging;
-    char msg[TC_MSG_LEN];
-    size_t model_size;
-    tc_data d;
-    double model[1]; /* tc_model_size() bytes follow (double-aligned) */
 } tc_instance;
 
-static size_t model_doubles(void) { return tc_model_size() / sizeof(double) + 1; }
-
-static size_t instance_bytes(void)
-{
-    return sizeof(tc_instance) + model_doubles() * sizeof(double);
-}
-
-/* flat FMU state: the data and the model block */
-static size_t state_bytes(void) { return sizeof(tc_data) + model_doubles() * sizeof(double); }
+#define CORE(comp) ((tc_core *)(comp))
 
 /* The message is passed as the logger's format with '%' doubled: importers whose logger does
  * not format (fmpy reads the format string only) and those that do both show the text. */
-static void logmsg(tc_instance *c, fmi2Status st, const char *category, const char *msg)
+static void report(tc_core *core, const char *msg)
 {
+    const tc_instance *c = (const tc_instance *)core;
     char buf[2 * TC_MSG_LEN];
     size_t i = 0;
-    if (!c->cb.logger || !(c->logging || st >= fmi2Warning)) {
+    if (!c->cb.logger) {
         return;
     }
     for (; *msg && i + 2 < sizeof(buf); ++msg) {
@@ -52,70 +34,17 @@ static void logmsg(tc_instance *c, fmi2Status st, const char *category, const ch
         buf[i++] = *msg;
     }
     buf[i] = '\0';
-    c->cb.logger(c->cb.componentEnvironment, c->name, st, category, buf);
+    c->cb.logger(c->cb.componentEnvironment, core->name, fmi2Error, "logStatusError", buf);
 }
 
-static fmi2Status fail(tc_instance *c, const char *msg)
+static void *alloc(tc_core *core, size_t bytes)
 {
-    if (c) {
-        logmsg(c, fmi2Error, "logStatusError", msg);
-    }
-    return fmi2Error;
+    return ((const tc_instance *)core)->cb.allocateMemory(1, bytes);
 }
 
-static fmi2Status model_error(tc_instance *c)
+static fmi2Status fail(fmi2Component comp, const char *msg)
 {
-    c->d.phase = TC_PHASE_ERROR;
-    return fail(c, c->msg);
-}
-
-static void load_start(tc_instance *c)
-{
-    int i;
-    memset(&c->d, 0, sizeof(c->d));
-    for (i = 0; i < TC_NR; ++i) {
-        c->d.r[i] = tc_real_start[i];
-    }
-    for (i = 0; i < TC_NB; ++i) {
-        c->d.b[i] = tc_bool_start[i];
-    }
-    memset(c->model, 0, model_doubles() * sizeof(double));
-    c->d.phase = TC_PHASE_INSTANTIATED;
-    c->d.dirty = 1;
-}
-
-/* bring calculated values up to date before they are read */
-static fmi2Status refresh(tc_instance *c)
-{
-    int rc = 0;
-    if (!c->d.dirty) {
-        return fmi2OK;
-    }
-    c->msg[0] = '\0';
-    if (c->d.phase == TC_PHASE_INSTANTIATED || c->d.phase == TC_PHASE_INIT) {
-        rc = tc_model_setup(c->model, &c->d, c->msg, TC_MSG_LEN);
-        if (rc == 0) {
-            rc = tc_model_outputs(c->model, &c->d, c->msg, TC_MSG_LEN);
-        }
-    } else if (c->d.phase == TC_PHASE_STEP) {
-        rc = tc_model_outputs(c->model, &c->d, c->msg, TC_MSG_LEN);
-    }
-    if (rc != 0) {
-        return model_error(c);
-    }
-    c->d.dirty = 0;
-    return fmi2OK;
-}
-
-/* is vr a Boolean value reference? (TC_NB may be 0) */
-static int bool_vr_ok(fmi2ValueReference vr)
-{
-#if TC_NB > 0
-    return vr < TC_NB;
-#else
-    (void)vr;
-    return 0;
-#endif
+    return (fmi2Status)tc_core_fail(CORE(comp), msg);
 }
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
@@ -125,14 +54,9 @@ const char *fmi2GetVersion(void) { return fmi2Version; }
 fmi2Status fmi2SetDebugLogging(fmi2Component comp, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[])
 {
-    tc_instance *c = (tc_instance *)comp;
     (void)nCategories;
     (void)categories;
-    if (!c) {
-        return fmi2Error;
-    }
-    c->logging = loggingOn ? 1 : 0;
-    return fmi2OK;
+    return (fmi2Status)tc_core_set_logging(CORE(comp), loggingOn);
 }
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
@@ -157,15 +81,15 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         }
         return NULL;
     }
-    c = (tc_instance *)functions->allocateMemory(1, instance_bytes());
+    c = (tc_instance *)functions->allocateMemory(1, tc_core_instance_bytes(sizeof(tc_instance)));
     if (!c) {
         return NULL;
     }
     memcpy((void *)&c->cb, functions, sizeof(c->cb));
-    snprintf(c->name, sizeof(c->name), "%s", instanceName ? instanceName : TC_FMU_ID);
-    c->logging = loggingOn ? 1 : 0;
-    c->model_size = tc_model_size();
-    load_start(c);
+    tc_core_init(&c->core, sizeof(tc_instance), instanceName, loggingOn, report, alloc,
+                 "only parameters and inputs can be set (this is an output, a calculated "
+                 "parameter or a constant)",
+                 "parameters are fixed: set them before fmi2ExitInitializationMode");
     return c;
 }
 
@@ -181,14 +105,13 @@ fmi2Status fmi2SetupExperiment(fmi2Component comp, fmi2Boolean toleranceDefined,
                                fmi2Real tolerance, fmi2Real startTime,
                                fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {
-    tc_instance *c = (tc_instance *)comp;
+    tc_core *c = CORE(comp);
     (void)toleranceDefined;
     (void)tolerance;
     (void)stopTimeDefined;
     (void)stopTime;
     if (!c || c->d.phase != TC_PHASE_INSTANTIATED) {
-        return c ? fail(c, "fmi2SetupExperiment: expected it right after fmi2Instantiate")
-                 : fmi2Error;
+        return fail(c, "fmi2SetupExperiment: expected it right after fmi2Instantiate");
     }
     c->d.t0 = startTime;
     c->d.time = startTime;
@@ -198,10 +121,9 @@ fmi2Status fmi2SetupExperiment(fmi2Component comp, fmi2Boolean toleranceDefined,
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component comp)
 {
-    tc_instance *c = (tc_instance *)comp;
+    tc_core *c = CORE(comp);
     if (!c || c->d.phase != TC_PHASE_INSTANTIATED) {
-        return c ? fail(c, "fmi2EnterInitializationMode: expected the instantiated state")
-                 : fmi2Error;
+        return fail(c, "fmi2EnterInitializationMode: expected the instantiated state");
     }
     c->d.phase = TC_PHASE_INIT;
     c->d.dirty = 1;
@@ -210,80 +132,39 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component comp)
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component comp)
 {
-    tc_instance *c = (tc_instance *)comp;
-    fmi2Status st;
-    if (!c || c->d.phase != TC_PHASE_INIT) {
-        return c ? fail(c, "fmi2ExitInitializationMode: expected initialization mode")
-                 : fmi2Error;
-    }
-    c->d.dirty = 1;
-    st = refresh(c);
-    if (st == fmi2OK) {
-        c->d.phase = TC_PHASE_STEP;
-        c->d.dirty = 1;
-    }
-    return st;
+    return (fmi2Status)tc_core_exit_init(
+        CORE(comp), "fmi2ExitInitializationMode: expected initialization mode");
 }
 
-fmi2Status fmi2Terminate(fmi2Component comp)
-{
-    tc_instance *c = (tc_instance *)comp;
-    if (!c) {
-        return fmi2Error;
-    }
-    c->d.phase = TC_PHASE_TERMINATED;
-    return fmi2OK;
-}
+fmi2Status fmi2Terminate(fmi2Component comp) { return (fmi2Status)tc_core_terminate(CORE(comp)); }
 
-fmi2Status fmi2Reset(fmi2Component comp)
-{
-    tc_instance *c = (tc_instance *)comp;
-    if (!c) {
-        return fmi2Error;
-    }
-    load_start(c);
-    return fmi2OK;
-}
+fmi2Status fmi2Reset(fmi2Component comp) { return (fmi2Status)tc_core_reset(CORE(comp)); }
 
 fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr,
                        fmi2Real value[])
 {
-    tc_instance *c = (tc_instance *)comp;
+    tc_core *c = CORE(comp);
     size_t i;
-    fmi2Status st;
-    if (!c || c->d.phase == TC_PHASE_ERROR) {
-        return fmi2Error;
+    int st = tc_core_begin_get(c);
+    for (i = 0; st == TC_OK && i < nvr; ++i) {
+        st = tc_core_get_real(c, "fmi2GetReal", vr[i], &value[i]);
     }
-    st = refresh(c);
-    if (st != fmi2OK) {
-        return st;
-    }
-    for (i = 0; i < nvr; ++i) {
-        if (vr[i] >= TC_NR) {
-            snprintf(c->msg, TC_MSG_LEN, "fmi2GetReal: unknown value reference %u", vr[i]);
-            return fail(c, c->msg);
-        }
-        value[i] = c->d.r[vr[i]];
-    }
-    return fmi2OK;
+    return (fmi2Status)st;
 }
 
 fmi2Status fmi2GetBoolean(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr,
                           fmi2Boolean value[])
 {
-    tc_instance *c = (tc_instance *)comp;
+    tc_core *c = CORE(comp);
     size_t i;
-    if (!c) {
-        return fmi2Error;
-    }
-    for (i = 0; i < nvr; ++i) {
-        if (!bool_vr_ok(vr[i])) {
-            snprintf(c->msg, TC_MSG_LEN, "fmi2GetBoolean: unknown value reference %u", vr[i]);
-            return fail(c, c->msg);
+    int b = 0, st = c ? TC_OK : TC_ERROR;
+    for (i = 0; st == TC_OK && i < nvr; ++i) {
+        st = tc_core_get_bool(c, "fmi2GetBoolean", vr[i], 0, &b);
+        if (st == TC_OK) {
+            value[i] = b ? fmi2True : fmi2False;
         }
-        value[i] = c->d.b[vr[i]] ? fmi2True : fmi2False;
     }
-    return fmi2OK;
+    return (fmi2Status)st;
 }
 
 fmi2Status fmi2GetInteger(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr,
@@ -291,7 +172,7 @@ fmi2Status fmi2GetInteger(fmi2Component comp, const fmi2ValueReference vr[], siz
 {
     (void)vr;
     (void)value;
-    return nvr == 0 ? fmi2OK : fail((tc_instance *)comp, "fmi2GetInteger: no Integer variables");
+    return nvr == 0 ? fmi2OK : fail(comp, "fmi2GetInteger: no Integer variables");
 }
 
 fmi2Status fmi2GetString(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr,
@@ -299,63 +180,31 @@ fmi2Status fmi2GetString(fmi2Component comp, const fmi2ValueReference vr[], size
 {
     (void)vr;
     (void)value;
-    return nvr == 0 ? fmi2OK : fail((tc_instance *)comp, "fmi2GetString: no String variables");
-}
-
-/* may variable vr (of kind tc_real_kind / tc_bool_kind) be set in the current phase? */
-static const char *set_refusal(const tc_instance *c, int kind)
-{
-    if (kind == TC_KIND_INPUT) {
-        return NULL;
-    }
-    if (kind != TC_KIND_PARAMETER) {
-        return "only parameters and inputs can be set (this is an output, a calculated "
-               "parameter or a constant)";
-    }
-    if (c->d.phase != TC_PHASE_INSTANTIATED && c->d.phase != TC_PHASE_INIT) {
-        return "parameters are fixed: set them before fmi2ExitInitializationMode";
-    }
-    return NULL;
+    return nvr == 0 ? fmi2OK : fail(comp, "fmi2GetString: no String variables");
 }
 
 fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr,
                        const fmi2Real value[])
 {
-    tc_instance *c = (tc_instance *)comp;
+    tc_core *c = CORE(comp);
     size_t i;
-    if (!c || c->d.phase == TC_PHASE_ERROR) {
-        return fmi2Error;
+    int st = tc_core_usable(c);
+    for (i = 0; st == TC_OK && i < nvr; ++i) {
+        st = tc_core_set_real(c, "fmi2SetReal", vr[i], value[i]);
     }
-    for (i = 0; i < nvr; ++i) {
-        const char *why = vr[i] < TC_NR ? set_refusal(c, tc_real_kind[vr[i]]) : "unknown";
-        if (why) {
-            snprintf(c->msg, TC_MSG_LEN, "fmi2SetReal: value reference %u: %s", vr[i], why);
-            return fail(c, c->msg);
-        }
-        c->d.r[vr[i]] = value[i];
-    }
-    c->d.dirty = 1;
-    return fmi2OK;
+    return (fmi2Status)tc_core_end_set(c, st);
 }
 
 fmi2Status fmi2SetBoolean(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr,
                           const fmi2Boolean value[])
 {
-    tc_instance *c = (tc_instance *)comp;
+    tc_core *c = CORE(comp);
     size_t i;
-    if (!c || c->d.phase == TC_PHASE_ERROR) {
-        return fmi2Error;
+    int st = tc_core_usable(c);
+    for (i = 0; st == TC_OK && i < nvr; ++i) {
+        st = tc_core_set_bool(c, "fmi2SetBoolean", vr[i], 0, value[i]);
     }
-    for (i = 0; i < nvr; ++i) {
-        const char *why = bool_vr_ok(vr[i]) ? set_refusal(c, TC_KIND_PARAMETER) : "unknown";
-        if (why) {
-            snprintf(c->msg, TC_MSG_LEN, "fmi2SetBoolean: value reference %u: %s", vr[i], why);
-            return fail(c, c->msg);
-        }
-        c->d.b[vr[i]] = value[i] ? 1 : 0;
-    }
-    c->d.dirty = 1;
-    return fmi2OK;
+    return (fmi2Status)tc_core_end_set(c, st);
 }
 
 fmi2Status fmi2SetInteger(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr,
@@ -363,7 +212,7 @@ fmi2Status fmi2SetInteger(fmi2Component comp, const fmi2ValueReference vr[], siz
 {
     (void)vr;
     (void)value;
-    return nvr == 0 ? fmi2OK : fail((tc_instance *)comp, "fmi2SetInteger: no Integer variables");
+    return nvr == 0 ? fmi2OK : fail(comp, "fmi2SetInteger: no Integer variables");
 }
 
 fmi2Status fmi2SetString(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr,
@@ -371,36 +220,17 @@ fmi2Status fmi2SetString(fmi2Component comp, const fmi2ValueReference vr[], size
 {
     (void)vr;
     (void)value;
-    return nvr == 0 ? fmi2OK : fail((tc_instance *)comp, "fmi2SetString: no String variables");
+    return nvr == 0 ? fmi2OK : fail(comp, "fmi2SetString: no String variables");
 }
 
 fmi2Status fmi2GetFMUstate(fmi2Component comp, fmi2FMUstate *state)
 {
-    tc_instance *c = (tc_instance *)comp;
-    unsigned char *s;
-    if (!c || !state) {
-        return fmi2Error;
-    }
-    s = (unsigned char *)(*state ? *state : c->cb.allocateMemory(1, state_bytes()));
-    if (!s) {
-        return fail(c, "fmi2GetFMUstate: out of memory");
-    }
-    memcpy(s, &c->d, sizeof(tc_data));
-    memcpy(s + sizeof(tc_data), c->model, model_doubles() * sizeof(double));
-    *state = s;
-    return fmi2OK;
+    return (fmi2Status)tc_core_get_state(CORE(comp), "fmi2GetFMUstate", state);
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component comp, fmi2FMUstate state)
 {
-    tc_instance *c = (tc_instance *)comp;
-    const unsigned char *s = (const unsigned char *)state;
-    if (!c || !s) {
-        return fmi2Error;
-    }
-    memcpy(&c->d, s, sizeof(tc_data));
-    memcpy(c->model, s + sizeof(tc_data), model_doubles() * sizeof(double));
-    return fmi2OK;
+    return (fmi2Status)tc_core_set_state(CORE(comp), state);
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component comp, fmi2FMUstate *state)
@@ -419,40 +249,21 @@ fmi2Status fmi2FreeFMUstate(fmi2Component comp, fmi2FMUstate *state)
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component comp, fmi2FMUstate state, size_t *size)
 {
     (void)state;
-    if (!comp || !size) {
-        return fmi2Error;
-    }
-    *size = state_bytes();
-    return fmi2OK;
+    return (fmi2Status)tc_core_state_size(CORE(comp), size);
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component comp, fmi2FMUstate state,
                                  fmi2Byte serializedState[], size_t size)
 {
-    tc_instance *c = (tc_instance *)comp;
-    if (!c || !state || size < state_bytes()) {
-        return c ? fail(c, "fmi2SerializeFMUstate: buffer smaller than the state") : fmi2Error;
-    }
-    memcpy(serializedState, state, state_bytes());
-    return fmi2OK;
+    return (fmi2Status)tc_core_serialize(CORE(comp), "fmi2SerializeFMUstate", state,
+                                         serializedState, size);
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component comp, const fmi2Byte serializedState[],
                                    size_t size, fmi2FMUstate *state)
 {
-    tc_instance *c = (tc_instance *)comp;
-    if (!c || !state || size != state_bytes()) {
-        return c ? fail(c, "fmi2DeSerializeFMUstate: the size is not that of this FMU's state")
-                 : fmi2Error;
-    }
-    if (!*state) {
-        *state = c->cb.allocateMemory(1, state_bytes());
-        if (!*state) {
-            return fail(c, "fmi2DeSerializeFMUstate: out of memory");
-        }
-    }
-    memcpy(*state, serializedState, size);
-    return fmi2OK;
+    return (fmi2Status)tc_core_deserialize(CORE(comp), "fmi2DeSerializeFMUstate",
+                                           serializedState, size, state);
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component comp,
@@ -466,7 +277,7 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component comp,
     (void)nKnown;
     (void)dvKnown;
     (void)dvUnknown;
-    return fail((tc_instance *)comp, "fmi2GetDirectionalDerivative: not provided");
+    return fail(comp, "fmi2GetDirectionalDerivative: not provided");
 }
 
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component comp, const fmi2ValueReference vr[],
@@ -477,7 +288,7 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component comp, const fmi2ValueRefere
     (void)nvr;
     (void)order;
     (void)value;
-    return fail((tc_instance *)comp, "fmi2SetRealInputDerivatives: inputs are held (ZOH)");
+    return fail(comp, "fmi2SetRealInputDerivatives: inputs are held (ZOH)");
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component comp, const fmi2ValueReference vr[],
@@ -487,58 +298,41 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component comp, const fmi2ValueRefer
     (void)nvr;
     (void)order;
     (void)value;
-    return fail((tc_instance *)comp, "fmi2GetRealOutputDerivatives: not provided");
+    return fail(comp, "fmi2GetRealOutputDerivatives: not provided");
 }
 
 fmi2Status fmi2DoStep(fmi2Component comp, fmi2Real currentCommunicationPoint,
                       fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint)
 {
-    tc_instance *c = (tc_instance *)comp;
-    const double t = currentCommunicationPoint, H = communicationStepSize;
-    fmi2Status st;
+    tc_core *c = CORE(comp);
+    int model_failed;
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!c || c->d.phase != TC_PHASE_STEP) {
-        return c ? fail(c, "fmi2DoStep: expected step mode (after fmi2ExitInitializationMode, "
-                           "before fmi2Terminate, no earlier error)")
-                 : fmi2Error;
+        return fail(c, "fmi2DoStep: expected step mode (after fmi2ExitInitializationMode, "
+                       "before fmi2Terminate, no earlier error)");
     }
-    if (!(H > 0.0) || fabs(t - c->d.time) > 1e-9 * (1.0 + fabs(t))) {
-        snprintf(c->msg, TC_MSG_LEN,
-                 "fmi2DoStep: expected the communication point %.17g and a step > 0, got "
-                 "%.17g and %.17g", c->d.time, t, H);
-        return fail(c, c->msg);
-    }
-    st = refresh(c);
-    if (st != fmi2OK) {
-        return st;
-    }
-    c->msg[0] = '\0';
-    if (tc_model_do_step(c->model, &c->d, t, H, c->msg, TC_MSG_LEN) != 0) {
-        return model_error(c);
-    }
-    c->d.time = t + H;
-    c->d.dirty = 1;
-    return fmi2OK;
+    return (fmi2Status)tc_core_step(c, "fmi2DoStep", currentCommunicationPoint,
+                                    communicationStepSize, &model_failed);
 }
 
 fmi2Status fmi2CancelStep(fmi2Component comp)
 {
-    return fail((tc_instance *)comp, "fmi2CancelStep: steps are synchronous");
+    return fail(comp, "fmi2CancelStep: steps are synchronous");
 }
 
 fmi2Status fmi2GetStatus(fmi2Component comp, const fmi2StatusKind s, fmi2Status *value)
 {
     (void)s;
     (void)value;
-    return fail((tc_instance *)comp, "fmi2GetStatus: steps are synchronous");
+    return fail(comp, "fmi2GetStatus: steps are synchronous");
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component comp, const fmi2StatusKind s, fmi2Real *value)
 {
-    tc_instance *c = (tc_instance *)comp;
+    tc_core *c = CORE(comp);
     if (!c || s != fmi2LastSuccessfulTime) {
-        return c ? fail(c, "fmi2GetRealStatus: only fmi2LastSuccessfulTime") : fmi2Error;
+        return fail(c, "fmi2GetRealStatus: only fmi2LastSuccessfulTime");
     }
     *value = c->d.time;
     return fmi2OK;
@@ -548,14 +342,13 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component comp, const fmi2StatusKind s, fmi2
 {
     (void)s;
     (void)value;
-    return fail((tc_instance *)comp, "fmi2GetIntegerStatus: not provided");
+    return fail(comp, "fmi2GetIntegerStatus: not provided");
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component comp, const fmi2StatusKind s, fmi2Boolean *value)
 {
-    tc_instance *c = (tc_instance *)comp;
-    if (!c || s != fmi2Terminated) {
-        return c ? fail(c, "fmi2GetBooleanStatus: only fmi2Terminated") : fmi2Error;
+    if (!comp || s != fmi2Terminated) {
+        return fail(comp, "fmi2GetBooleanStatus: only fmi2Terminated");
     }
     *value = fmi2False;
     return fmi2OK;
@@ -565,5 +358,5 @@ fmi2Status fmi2GetStringStatus(fmi2Component comp, const fmi2StatusKind s, fmi2S
 {
     (void)s;
     (void)value;
-    return fail((tc_instance *)comp, "fmi2GetStringStatus: not provided");
+    return fail(comp, "fmi2GetStringStatus: not provided");
 }

@@ -9,7 +9,22 @@
 
 fmi3Status tc_fmi3_refuse(fmi3Instance instance, const char *what); /* fmi3_cs.c */
 
-#define TC_UNUSED(x) (void)(x)
+/* The refusal of function `what`; the unused arguments follow (passed on to be ignored). */
+static fmi3Status refuse(fmi3Instance instance, const char *what, ...)
+{
+    return tc_fmi3_refuse(instance, what);
+}
+
+/* The refusal of an instantiation (no instance yet: the logger of the call). */
+static fmi3Instance no_instance(fmi3LogMessageCallback logMessage,
+                                fmi3InstanceEnvironment instanceEnvironment, const char *what,
+                                ...)
+{
+    if (logMessage) {
+        logMessage(instanceEnvironment, fmi3Error, "logStatusError", what);
+    }
+    return NULL;
+}
 
 fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName,
                                           fmi3String instantiationToken,
@@ -18,16 +33,9 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName,
                                           fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage)
 {
-    TC_UNUSED(instanceName);
-    TC_UNUSED(instantiationToken);
-    TC_UNUSED(resourcePath);
-    TC_UNUSED(visible);
-    TC_UNUSED(loggingOn);
-    if (logMessage) {
-        logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                   "fmi3InstantiateModelExchange: this FMU is co-simulation only");
-    }
-    return NULL;
+    return no_instance(logMessage, instanceEnvironment,
+                       "fmi3InstantiateModelExchange: this FMU is co-simulation only",
+                       instanceName, instantiationToken, resourcePath, visible, loggingOn);
 }
 
 fmi3Instance fmi3InstantiateScheduledExecution(
@@ -36,19 +44,10 @@ fmi3Instance fmi3InstantiateScheduledExecution(
     fmi3LogMessageCallback logMessage, fmi3ClockUpdateCallback clockUpdate,
     fmi3LockPreemptionCallback lockPreemption, fmi3UnlockPreemptionCallback unlockPreemption)
 {
-    TC_UNUSED(instanceName);
-    TC_UNUSED(instantiationToken);
-    TC_UNUSED(resourcePath);
-    TC_UNUSED(visible);
-    TC_UNUSED(loggingOn);
-    TC_UNUSED(clockUpdate);
-    TC_UNUSED(lockPreemption);
-    TC_UNUSED(unlockPreemption);
-    if (logMessage) {
-        logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                   "fmi3InstantiateScheduledExecution: this FMU is co-simulation only");
-    }
-    return NULL;
+    return no_instance(logMessage, instanceEnvironment,
+                       "fmi3InstantiateScheduledExecution: this FMU is co-simulation only",
+                       instanceName, instantiationToken, resourcePath, visible, loggingOn,
+                       clockUpdate, lockPreemption, unlockPreemption);
 }
 
 fmi3Status fmi3EnterEventMode(fmi3Instance instance)
@@ -59,28 +58,21 @@ fmi3Status fmi3EnterEventMode(fmi3Instance instance)
 fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                         size_t nValueReferences, fmi3Clock values[])
 {
-    TC_UNUSED(valueReferences);
-    TC_UNUSED(nValueReferences);
-    TC_UNUSED(values);
-    return tc_fmi3_refuse(instance, "fmi3GetClock (no clocks)");
+    return refuse(instance, "fmi3GetClock (no clocks)", valueReferences, nValueReferences, values);
 }
 
 fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                         size_t nValueReferences, const fmi3Clock values[])
 {
-    TC_UNUSED(valueReferences);
-    TC_UNUSED(nValueReferences);
-    TC_UNUSED(values);
-    return tc_fmi3_refuse(instance, "fmi3SetClock (no clocks)");
+    return refuse(instance, "fmi3SetClock (no clocks)", valueReferences, nValueReferences, values);
 }
 
 fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance,
                                                fmi3ValueReference valueReference,
                                                size_t *nDependencies)
 {
-    TC_UNUSED(valueReference);
-    TC_UNUSED(nDependencies);
-    return tc_fmi3_refuse(instance, "fmi3GetNumberOfVariableDependencies (see ModelStructure)");
+    return refuse(instance, "fmi3GetNumberOfVariableDependencies (see ModelStructure)",
+                  valueReference, nDependencies);
 }
 
 fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent,
@@ -90,13 +82,9 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
                                        fmi3DependencyKind dependencyKinds[],
                                        size_t nDependencies)
 {
-    TC_UNUSED(dependent);
-    TC_UNUSED(elementIndicesOfDependent);
-    TC_UNUSED(independents);
-    TC_UNUSED(elementIndicesOfIndependents);
-    TC_UNUSED(dependencyKinds);
-    TC_UNUSED(nDependencies);
-    return tc_fmi3_refuse(instance, "fmi3GetVariableDependencies (see ModelStructure)");
+    return refuse(instance, "fmi3GetVariableDependencies (see ModelStructure)", dependent,
+                  elementIndicesOfDependent, independents, elementIndicesOfIndependents,
+                  dependencyKinds, nDependencies);
 }
 
 /* directional and adjoint derivatives share one signature */
@@ -106,15 +94,8 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
                     const fmi3Float64 seed[], size_t nSeed, fmi3Float64 sensitivity[],        \
                     size_t nSensitivity)                                                      \
     {                                                                                         \
-        TC_UNUSED(unknowns);                                                                  \
-        TC_UNUSED(nUnknowns);                                                                 \
-        TC_UNUSED(knowns);                                                                    \
-        TC_UNUSED(nKnowns);                                                                   \
-        TC_UNUSED(seed);                                                                      \
-        TC_UNUSED(nSeed);                                                                     \
-        TC_UNUSED(sensitivity);                                                               \
-        TC_UNUSED(nSensitivity);                                                              \
-        return tc_fmi3_refuse(instance, #NAME);                                               \
+        return refuse(instance, #NAME, unknowns, nUnknowns, knowns, nKnowns, seed, nSeed,     \
+                      sensitivity, nSensitivity);                                             \
     }
 TC_NO_DERIVATIVE(fmi3GetDirectionalDerivative)
 TC_NO_DERIVATIVE(fmi3GetAdjointDerivative)
@@ -132,11 +113,8 @@ fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance,
                                   size_t nValueReferences, fmi3Float64 intervals[],
                                   fmi3IntervalQualifier qualifiers[])
 {
-    TC_UNUSED(valueReferences);
-    TC_UNUSED(nValueReferences);
-    TC_UNUSED(intervals);
-    TC_UNUSED(qualifiers);
-    return tc_fmi3_refuse(instance, "fmi3GetIntervalDecimal (no clocks)");
+    return refuse(instance, "fmi3GetIntervalDecimal (no clocks)", valueReferences,
+                  nValueReferences, intervals, qualifiers);
 }
 
 fmi3Status fmi3GetIntervalFraction(fmi3Instance instance,
@@ -144,42 +122,31 @@ fmi3Status fmi3GetIntervalFraction(fmi3Instance instance,
                                    size_t nValueReferences, fmi3UInt64 counters[],
                                    fmi3UInt64 resolutions[], fmi3IntervalQualifier qualifiers[])
 {
-    TC_UNUSED(valueReferences);
-    TC_UNUSED(nValueReferences);
-    TC_UNUSED(counters);
-    TC_UNUSED(resolutions);
-    TC_UNUSED(qualifiers);
-    return tc_fmi3_refuse(instance, "fmi3GetIntervalFraction (no clocks)");
+    return refuse(instance, "fmi3GetIntervalFraction (no clocks)", valueReferences,
+                  nValueReferences, counters, resolutions, qualifiers);
 }
 
 fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                                size_t nValueReferences, fmi3Float64 shifts[])
 {
-    TC_UNUSED(valueReferences);
-    TC_UNUSED(nValueReferences);
-    TC_UNUSED(shifts);
-    return tc_fmi3_refuse(instance, "fmi3GetShiftDecimal (no clocks)");
+    return refuse(instance, "fmi3GetShiftDecimal (no clocks)", valueReferences, nValueReferences,
+                  shifts);
 }
 
 fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                                 size_t nValueReferences, fmi3UInt64 counters[],
                                 fmi3UInt64 resolutions[])
 {
-    TC_UNUSED(valueReferences);
-    TC_UNUSED(nValueReferences);
-    TC_UNUSED(counters);
-    TC_UNUSED(resolutions);
-    return tc_fmi3_refuse(instance, "fmi3GetShiftFraction (no clocks)");
+    return refuse(instance, "fmi3GetShiftFraction (no clocks)", valueReferences, nValueReferences,
+                  counters, resolutions);
 }
 
 fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance,
                                   const fmi3ValueReference valueReferences[],
                                   size_t nValueReferences, const fmi3Float64 intervals[])
 {
-    TC_UNUSED(valueReferences);
-    TC_UNUSED(nValueReferences);
-    TC_UNUSED(intervals);
-    return tc_fmi3_refuse(instance, "fmi3SetIntervalDecimal (no clocks)");
+    return refuse(instance, "fmi3SetIntervalDecimal (no clocks)", valueReferences,
+                  nValueReferences, intervals);
 }
 
 fmi3Status fmi3SetIntervalFraction(fmi3Instance instance,
@@ -187,31 +154,23 @@ fmi3Status fmi3SetIntervalFraction(fmi3Instance instance,
                                    size_t nValueReferences, const fmi3UInt64 counters[],
                                    const fmi3UInt64 resolutions[])
 {
-    TC_UNUSED(valueReferences);
-    TC_UNUSED(nValueReferences);
-    TC_UNUSED(counters);
-    TC_UNUSED(resolutions);
-    return tc_fmi3_refuse(instance, "fmi3SetIntervalFraction (no clocks)");
+    return refuse(instance, "fmi3SetIntervalFraction (no clocks)", valueReferences,
+                  nValueReferences, counters, resolutions);
 }
 
 fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                                size_t nValueReferences, const fmi3Float64 shifts[])
 {
-    TC_UNUSED(valueReferences);
-    TC_UNUSED(nValueReferences);
-    TC_UNUSED(shifts);
-    return tc_fmi3_refuse(instance, "fmi3SetShiftDecimal (no clocks)");
+    return refuse(instance, "fmi3SetShiftDecimal (no clocks)", valueReferences, nValueReferences,
+                  shifts);
 }
 
 fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                                 size_t nValueReferences, const fmi3UInt64 counters[],
                                 const fmi3UInt64 resolutions[])
 {
-    TC_UNUSED(valueReferences);
-    TC_UNUSED(nValueReferences);
-    TC_UNUSED(counters);
-    TC_UNUSED(resolutions);
-    return tc_fmi3_refuse(instance, "fmi3SetShiftFraction (no clocks)");
+    return refuse(instance, "fmi3SetShiftFraction (no clocks)", valueReferences, nValueReferences,
+                  counters, resolutions);
 }
 
 fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
@@ -221,13 +180,9 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
                                     fmi3Boolean *nextEventTimeDefined,
                                     fmi3Float64 *nextEventTime)
 {
-    TC_UNUSED(discreteStatesNeedUpdate);
-    TC_UNUSED(terminateSimulation);
-    TC_UNUSED(nominalsOfContinuousStatesChanged);
-    TC_UNUSED(valuesOfContinuousStatesChanged);
-    TC_UNUSED(nextEventTimeDefined);
-    TC_UNUSED(nextEventTime);
-    return tc_fmi3_refuse(instance, "fmi3UpdateDiscreteStates (no event mode)");
+    return refuse(instance, "fmi3UpdateDiscreteStates (no event mode)", discreteStatesNeedUpdate,
+                  terminateSimulation, nominalsOfContinuousStatesChanged,
+                  valuesOfContinuousStatesChanged, nextEventTimeDefined, nextEventTime);
 }
 
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
@@ -235,25 +190,20 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
                                        fmi3Boolean *enterEventMode,
                                        fmi3Boolean *terminateSimulation)
 {
-    TC_UNUSED(noSetFMUStatePriorToCurrentPoint);
-    TC_UNUSED(enterEventMode);
-    TC_UNUSED(terminateSimulation);
-    return tc_fmi3_refuse(instance, "fmi3CompletedIntegratorStep (no model exchange)");
+    return refuse(instance, "fmi3CompletedIntegratorStep (no model exchange)",
+                  noSetFMUStatePriorToCurrentPoint, enterEventMode, terminateSimulation);
 }
 
 fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time)
 {
-    TC_UNUSED(time);
-    return tc_fmi3_refuse(instance, "fmi3SetTime (no model exchange)");
+    return refuse(instance, "fmi3SetTime (no model exchange)", time);
 }
 
 /* model-exchange functions on an array of the continuous states (or event indicators) */
 #define TC_NO_ME_ARRAY(NAME, CONST)                                                           \
     fmi3Status NAME(fmi3Instance instance, CONST fmi3Float64 values[], size_t n)              \
     {                                                                                         \
-        TC_UNUSED(values);                                                                    \
-        TC_UNUSED(n);                                                                         \
-        return tc_fmi3_refuse(instance, #NAME " (no model exchange)");                        \
+        return refuse(instance, #NAME " (no model exchange)", values, n);                     \
     }
 #define TC_NOTHING
 TC_NO_ME_ARRAY(fmi3SetContinuousStates, const)
@@ -264,14 +214,14 @@ TC_NO_ME_ARRAY(fmi3GetNominalsOfContinuousStates, TC_NOTHING)
 
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators)
 {
-    TC_UNUSED(nEventIndicators);
-    return tc_fmi3_refuse(instance, "fmi3GetNumberOfEventIndicators (no model exchange)");
+    return refuse(instance, "fmi3GetNumberOfEventIndicators (no model exchange)",
+                  nEventIndicators);
 }
 
 fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates)
 {
-    TC_UNUSED(nContinuousStates);
-    return tc_fmi3_refuse(instance, "fmi3GetNumberOfContinuousStates (no model exchange)");
+    return refuse(instance, "fmi3GetNumberOfContinuousStates (no model exchange)",
+                  nContinuousStates);
 }
 
 fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance,
@@ -279,18 +229,13 @@ fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance,
                                     size_t nValueReferences, const fmi3Int32 orders[],
                                     fmi3Float64 values[], size_t nValues)
 {
-    TC_UNUSED(valueReferences);
-    TC_UNUSED(nValueReferences);
-    TC_UNUSED(orders);
-    TC_UNUSED(values);
-    TC_UNUSED(nValues);
-    return tc_fmi3_refuse(instance, "fmi3GetOutputDerivatives (providesOutputDerivatives=0)");
+    return refuse(instance, "fmi3GetOutputDerivatives (providesOutputDerivatives=0)",
+                  valueReferences, nValueReferences, orders, values, nValues);
 }
 
 fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference,
                                       fmi3Float64 activationTime)
 {
-    TC_UNUSED(clockReference);
-    TC_UNUSED(activationTime);
-    return tc_fmi3_refuse(instance, "fmi3ActivateModelPartition (no scheduled execution)");
+    return refuse(instance, "fmi3ActivateModelPartition (no scheduled execution)", clockReference,
+                  activationTime);
 }
