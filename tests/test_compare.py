@@ -445,3 +445,15 @@ def test_interrupted_compare_resumes(tiny, tmp_path):
     full = pd.read_parquet(res / "runs" / "results.parquet")
     cols = [c for c in full.columns if c != "wall_time"]
     pd.testing.assert_frame_equal(again.sweep.table[cols], full[cols])
+
+
+def test_compare_spec_file_errors_are_one_line(tmp_path):
+    """A folder, a non-UTF-8 file and an unknown name each give a ConfigError naming the fix."""
+    with pytest.raises(ConfigError, match="is a folder, not a file"):
+        load_compare_spec(tmp_path)
+    latin = tmp_path / "latin.toml"
+    latin.write_bytes("description = 'Gr\xfc\xdfe'\n".encode("latin-1"))
+    with pytest.raises(ConfigError, match="not UTF-8 text"):
+        load_compare_spec(latin)
+    with pytest.raises(ConfigError, match=r"one of the shipped specs \['paper_uncertainty'\]"):
+        load_compare_spec("no_such_spec")

@@ -41,7 +41,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from telecrane.config.base import PAPER, flatten_set
+from telecrane.config.files import read_spec_file
 from telecrane.errors import ConfigError
+from telecrane.scenarios import shipped
 from telecrane.validation import check_keys, expected
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -185,21 +187,19 @@ def _keys(table: Any, allowed: tuple[str, ...], where: str) -> dict[str, Any]:
 
 # ------------------------------------------------------------------------ shipped files
 def _shipped(folder: str) -> dict[str, Any]:
+    """The shipped TOML files of ``telecrane/scenarios/<folder>`` by name."""
     root = resources.files("telecrane.scenarios").joinpath(folder)
-    try:
-        return {p.name[:-5]: p for p in root.iterdir() if p.name.endswith(".toml")}
-    except (FileNotFoundError, NotADirectoryError):  # pragma: no cover
-        return {}
+    return {name: root.joinpath(f"{name}.toml") for name in shipped(folder)}
 
 
 def shipped_tuned() -> list[str]:
     """Names of the shipped tuned gains (``telecrane/scenarios/tuned/*.toml``)."""
-    return sorted(_shipped("tuned"))
+    return shipped("tuned")
 
 
 def shipped_compare_specs() -> list[str]:
     """Names of the shipped comparison specs (``telecrane/scenarios/compare/*.toml``)."""
-    return sorted(_shipped("compare"))
+    return shipped("compare")
 
 
 def _seeds_of_tuning_doc(doc: Mapping[str, Any]) -> list[tuple[str, int]]:
@@ -467,20 +467,5 @@ _OUTPUTS = ("psi", "q", "s", "theta")
 
 def load_compare_spec(path_or_name: str | Path) -> CompareSpec:
     """Read a comparison spec from a TOML file or by a shipped name (``paper_uncertainty``)."""
-    p = Path(path_or_name)
-    shipped = _shipped("compare")
-    if p.is_file():
-        label, text, root = str(p), p.read_text(encoding="utf-8"), p.parent
-    elif str(path_or_name) in shipped:
-        res = shipped[str(path_or_name)]
-        label, text, root = f"{path_or_name} (shipped)", res.read_text(encoding="utf-8"), None
-    else:
-        raise ConfigError(
-            f"compare spec {str(path_or_name)!r} does not exist; give the path of a .toml file or "
-            f"one of the shipped specs {sorted(shipped)}."
-        )
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{label}: not valid TOML: {exc}") from None
+    doc, label, root = read_spec_file(path_or_name, "compare", "compare spec", "specs")
     return parse_compare_spec(doc, source=label, root=root)

@@ -62,6 +62,7 @@ __all__ = [
     "dumps_toml",
     "load_scenario",
     "merge_overrides",
+    "read_spec_file",
     "scenario_from_mapping",
     "shipped_scenarios",
 ]
@@ -79,8 +80,9 @@ FORMAT_VERSION = 1
 # --------------------------------------------------------------------------------------------
 def shipped_scenarios() -> list[str]:
     """Return the names of the scenario files shipped in :mod:`telecrane.scenarios`."""
-    root = resources.files("telecrane.scenarios")
-    return sorted(p.name[: -len(".toml")] for p in root.iterdir() if p.name.endswith(".toml"))
+    from telecrane.scenarios import shipped
+
+    return shipped()
 
 
 def _resolve_path(path_or_name: str | Path) -> tuple[str, str]:
@@ -133,6 +135,52 @@ def read_text_file(path: str | Path, what: str = "file") -> str:
             f"{what} {str(p)!r}: not UTF-8 text (byte 0x{data[start]:02x} at line {line}, "
             f"column {col}); save the file as UTF-8 (e.g. from Latin-1: iconv -f latin1 -t utf-8)"
         ) from None
+
+
+def read_spec_file(
+    path_or_name: str | Path, folder: str, what: str, listing: str
+) -> tuple[dict[str, Any], str, Path | None]:
+    """Read a TOML specification from a file, or a shipped one by name.
+
+    Parameters
+    ----------
+    path_or_name
+        A ``.toml`` path, or the stem of a file in ``telecrane/scenarios/<folder>``.
+    folder
+        The shipped subfolder (``"tuning"``, ``"compare"``).
+    what
+        What the file is, for messages (``"tuning spec"``).
+    listing
+        What the shipped files are called in the message (``"examples"``, ``"specs"``).
+
+    Returns
+    -------
+    (doc, label, root)
+        The parsed TOML, the name messages use (the path, or ``"<name> (shipped)"``) and the
+        folder relative paths inside it resolve against (None for a shipped file).
+    """
+    from telecrane.scenarios import shipped
+
+    p = Path(path_or_name)
+    if p.is_dir():
+        raise ConfigError(
+            f"{what} {str(p)!r} is a folder, not a file; give the path of a .toml file."
+        )
+    names = shipped(folder)
+    if p.is_file():
+        label, text, root = str(p), read_text_file(p, what), p.parent
+    elif str(path_or_name) in names:
+        res = resources.files("telecrane.scenarios").joinpath(folder, f"{path_or_name}.toml")
+        label, text, root = f"{path_or_name} (shipped)", res.read_text(encoding="utf-8"), None
+    else:
+        raise ConfigError(
+            f"{what} {str(path_or_name)!r} does not exist; give the path of a .toml file or "
+            f"one of the shipped {listing} {names}."
+        )
+    try:
+        return tomllib.loads(text), label, root
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{label}: not valid TOML: {exc}") from None
 
 
 def load_scenario(path_or_name: str | Path) -> Scenario:

@@ -10,7 +10,6 @@ it and listing the valid ones.
 
 from __future__ import annotations
 
-import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -228,38 +227,14 @@ def parse_tuning_spec(
 
 def shipped_specs() -> list[str]:
     """Names of the example specifications in ``telecrane/scenarios/tuning``."""
-    from importlib import resources
+    from telecrane.scenarios import shipped
 
-    root = resources.files("telecrane.scenarios").joinpath("tuning")
-    try:
-        return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".toml"))
-    except (FileNotFoundError, NotADirectoryError):  # pragma: no cover
-        return []
+    return shipped("tuning")
 
 
 def load_tuning_spec(path_or_name: str | Path) -> TuningSpec:
     """Load a tuning specification from a TOML file or by a shipped example's name."""
-    from importlib import resources
+    from telecrane.config.files import read_spec_file
 
-    from telecrane.config import read_text_file
-
-    p = Path(path_or_name)
-    if p.is_dir():
-        raise ConfigError(
-            f"tuning spec {str(p)!r} is a folder, not a file; give the path of a .toml file."
-        )
-    if p.is_file():
-        label, text, root = str(p), read_text_file(p, "tuning spec"), p.parent
-    elif str(path_or_name) in shipped_specs():
-        res = resources.files("telecrane.scenarios").joinpath("tuning", f"{path_or_name}.toml")
-        label, text, root = f"{path_or_name} (shipped)", res.read_text(encoding="utf-8"), None
-    else:
-        raise ConfigError(
-            f"tuning spec {str(path_or_name)!r} does not exist; give the path of a .toml file or "
-            f"one of the shipped examples {shipped_specs()}."
-        )
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{label}: not valid TOML: {exc}") from None
+    doc, label, root = read_spec_file(path_or_name, "tuning", "tuning spec", "examples")
     return parse_tuning_spec(doc, source=label, root=root)
