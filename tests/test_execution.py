@@ -5,6 +5,7 @@ The calls below are module-level functions, so spawned workers can import them b
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import time
 from pathlib import Path
@@ -98,16 +99,19 @@ def test_a_consumer_that_stops_early_terminates_the_workers(tmp_path):
         if kind == "done":
             assert i == 0
             break
-    # call 0 has ended in one worker, the other worker is in a 60 s call
-    while len(list(tmp_path.glob("*.pid"))) < 2 and time.monotonic() - t0 < 30:
+    # call 1 (60 s) was submitted with call 0; it runs in a worker (possibly the one that ran
+    # call 0: the pool starts workers on demand, so both calls may share one process)
+    sleeper = tmp_path / "1.pid"
+    while not sleeper.exists() and time.monotonic() - t0 < 30:
         time.sleep(0.05)
-    pids = {int(p.read_text()) for p in tmp_path.glob("*.pid")}
-    assert len(pids) == 2 and all(_alive(p) for p in pids)
+    busy = int(sleeper.read_text())
+    workers = {p.pid for p in multiprocessing.active_children()}
+    assert busy in workers and all(_alive(p) for p in workers)
     events.close()  # what a consumer's break, return or exception does to the generator
     deadline = time.monotonic() + 20
-    while any(_alive(p) for p in pids) and time.monotonic() < deadline:
+    while any(_alive(p) for p in workers) and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert not any(_alive(p) for p in pids)
+    assert not any(_alive(p) for p in workers)
     assert time.monotonic() - t0 < 55  # did not wait for the 60 s call
 
 
