@@ -7,6 +7,9 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -37,6 +40,12 @@ def _pid_then_sleep(folder: str, i: int, seconds: float) -> int:
     Path(folder, f"{i}.pid").write_text(str(os.getpid()))
     time.sleep(seconds)
     return os.getpid()
+
+
+def _sigint_state(_: object) -> tuple[bool, bool]:
+    """(SIGINT ignored, SIGINT blocked) in this process."""
+    blocked = signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, set())
+    return signal.getsignal(signal.SIGINT) == signal.SIG_IGN, blocked
 
 
 def _alive(pid: int) -> bool:
@@ -113,6 +122,33 @@ def test_a_consumer_that_stops_early_terminates_the_workers(tmp_path):
         time.sleep(0.05)
     assert not any(_alive(p) for p in workers)
     assert time.monotonic() - t0 < 55  # did not wait for the 60 s call
+
+
+_DEFERRED = """
+import os, signal, time
+from telecrane.execution import _sigint_deferred
+reached = False
+try:
+    with _sigint_deferred():
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)
+        reached = True  # not interrupted inside the window
+except KeyboardInterrupt:
+    blocked = signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, set())
+    print("deferred" if reached and not blocked else "early")
+"""
+
+
+def test_a_ctrl_c_while_workers_start_is_deferred_not_lost():
+    # in a fresh interpreter's main thread (pytest-xdist runs tests in another thread, where
+    # signals are not delivered): SIGINT in the window waits, then raises once the window ends
+    out = subprocess.run([sys.executable, "-c", _DEFERRED], capture_output=True, text=True)
+    assert out.stdout.strip() == "deferred", out.stdout + out.stderr
+    # a worker ignores SIGINT and does not keep it blocked; the parent's handler is unchanged
+    handler = signal.getsignal(signal.SIGINT)
+    assert map_calls(_sigint_state, [0, 1], 2, chunksize=1) == [(True, False)] * 2
+    assert list(run_calls(_sigint_state, [(0,)], 1))[-1] == ("done", 0, (True, False))
+    assert signal.getsignal(signal.SIGINT) == handler
 
 
 @pytest.mark.parametrize("bad", [0, -2, True, 2.0, "2", None])

@@ -45,21 +45,33 @@ def check_workers(workers: object) -> int:
 
 def _worker_init(initializer: Callable[..., None] | None, initargs: tuple) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):  # started with SIGINT blocked (see _sigint_deferred)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     if initializer is not None:
         initializer(*initargs)
 
 
 @contextlib.contextmanager
-def _sigint_ignored() -> Iterator[None]:
-    """Ignore SIGINT in the parent while workers start (spawned children inherit it)."""
-    if threading.current_thread() is not threading.main_thread():
+def _sigint_deferred() -> Iterator[None]:
+    """Hold back SIGINT in the parent while it may start workers; deliver it afterwards.
+
+    A worker is spawned inside ``submit``; it inherits the signal mask, so it starts with
+    SIGINT blocked and cannot print a KeyboardInterrupt traceback while it imports (its
+    initializer then ignores SIGINT and unblocks it). The parent's own Ctrl-C is *deferred*,
+    not discarded: it is raised as KeyboardInterrupt as soon as the block ends. (Ignoring the
+    signal instead, as an earlier version did, lost a Ctrl-C that arrived in the window.)
+    """
+    if (
+        not hasattr(signal, "pthread_sigmask")
+        or threading.current_thread() is not threading.main_thread()
+    ):
         yield
         return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def pool(
@@ -133,11 +145,11 @@ def run_calls(
     ex = pool(workers, initializer, initargs)
     try:
         while pending or running:
-            with _sigint_ignored() if not running else contextlib.nullcontext():
-                while pending and len(running) < limit:
-                    i = pending.popleft()
+            while pending and len(running) < limit:
+                i = pending.popleft()
+                with _sigint_deferred():  # submit may spawn a worker
                     running[ex.submit(fn, *calls[i])] = i
-                    yield ("start", i, None)
+                yield ("start", i, None)
             done, _ = wait(list(running), return_when=FIRST_COMPLETED)
             for fut in done:
                 i = running.pop(fut)
@@ -191,9 +203,9 @@ class Mapper:
         chunk = chunksize or max(1, len(xs) // (4 * self.workers))
         if self._started:
             return list(self._pool.map(fn, xs, chunksize=chunk))
-        # the first map starts the (spawned) workers: they inherit SIGINT ignored, so a Ctrl-C
-        # while a worker is still importing cannot print a traceback there
-        with _sigint_ignored():
+        # the first map starts the (spawned) workers: they start with SIGINT blocked, so a
+        # Ctrl-C while a worker is still importing cannot print a traceback there
+        with _sigint_deferred():
             futures = self._pool.map(fn, xs, chunksize=chunk)
         self._started = True
         return list(futures)
