@@ -6,6 +6,12 @@
     this one instead of running its own).
 
 Warnings are errors in the whole suite (``filterwarnings`` in ``pyproject.toml``).
+
+Under pytest-xdist every worker already keeps a core busy, so the jobs a test starts without
+asking for a number of processes (reproduce, sweeps) default to the cores left per worker
+(``TELECRANE_WORKERS``, set in :func:`pytest_configure` unless the caller set it): on two
+cores with ``-n 2`` they run in the test's own process instead of spawning pools that compete
+with the other worker. Tests of the parallel paths ask for their workers explicitly.
 """
 
 from __future__ import annotations
@@ -22,6 +28,13 @@ try:  # POSIX: pytest-xdist workers share one reproduction under a file lock
     import fcntl
 except ImportError:  # pragma: no cover - Windows: each worker runs its own
     fcntl = None
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    workerinput = getattr(config, "workerinput", None)  # set in a pytest-xdist worker
+    if workerinput is not None and "TELECRANE_WORKERS" not in os.environ:
+        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1
+        os.environ["TELECRANE_WORKERS"] = str(max(1, cores // int(workerinput["workercount"])))
 
 
 @contextlib.contextmanager

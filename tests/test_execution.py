@@ -16,7 +16,14 @@ from pathlib import Path
 import pytest
 
 from telecrane.errors import ConfigError
-from telecrane.execution import Mapper, check_workers, map_calls, run_calls
+from telecrane.execution import (
+    WORKERS_ENV,
+    Mapper,
+    check_workers,
+    default_workers,
+    map_calls,
+    run_calls,
+)
 
 
 def _square(x: int) -> int:
@@ -161,3 +168,27 @@ def test_check_workers_says_what_was_expected(bad):
     assert check_workers(3) == 3
     with pytest.raises(ConfigError, match="positive integer"):
         Mapper(bad)
+
+
+def test_default_workers_is_every_core_or_the_environment_s_cap(monkeypatch):
+    monkeypatch.delenv(WORKERS_ENV, raising=False)
+    assert default_workers() == len(os.sched_getaffinity(0))
+    monkeypatch.setenv(WORKERS_ENV, " 3 ")
+    assert default_workers() == 3
+    for bad in ("0", "-1", "two", "1.5"):
+        monkeypatch.setenv(WORKERS_ENV, bad)
+        with pytest.raises(ConfigError) as exc:
+            default_workers()
+        assert str(exc.value) == (
+            f"{WORKERS_ENV}: expected a positive integer (the default number of processes), "
+            f"got {bad!r}; set it to e.g. 2, or unset it to use every core."
+        )
+
+
+def test_a_bad_workers_environment_is_one_line_at_the_command_line(tmp_path):
+    env = {**os.environ, WORKERS_ENV: "zero"}
+    cmd = [sys.executable, "-m", "telecrane", "reproduce", "--quick", "--out", str(tmp_path / "r")]
+    out = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    assert out.returncode == 2 and out.stderr.count("\n") == 1, out.stderr
+    assert "TELECRANE_WORKERS: expected a positive integer" in out.stderr
+    assert not (tmp_path / "r").exists()

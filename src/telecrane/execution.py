@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import contextlib
 import multiprocessing
+import os
 import signal
 import threading
 from collections import deque
@@ -27,7 +28,19 @@ from typing import Any, Literal
 
 from telecrane.errors import ConfigError
 
-__all__ = ["Event", "Mapper", "check_workers", "map_calls", "pool", "run_calls"]
+__all__ = [
+    "WORKERS_ENV",
+    "Event",
+    "Mapper",
+    "check_workers",
+    "default_workers",
+    "map_calls",
+    "pool",
+    "run_calls",
+]
+
+#: The environment variable that sets the default number of processes (where none is asked).
+WORKERS_ENV = "TELECRANE_WORKERS"
 
 #: What :func:`run_calls` yields: ``(kind, index, result)``; kind is ``"start"`` (result None)
 #: when call ``index`` is submitted and ``"done"`` when it has ended.
@@ -41,6 +54,31 @@ def check_workers(workers: object) -> int:
             f"workers: expected a positive integer (processes to run on), got {workers!r}."
         )
     return workers
+
+
+def default_workers() -> int:
+    """The number of processes a job uses when none is asked for.
+
+    ``$TELECRANE_WORKERS`` when set (a cap on a shared machine, or ``1`` where the caller
+    runs several jobs at once, e.g. a parallel test session), else the cores this process may
+    run on (``os.sched_getaffinity`` where the platform has it, else ``os.cpu_count``).
+    A value that is not a positive integer is a ConfigError saying so.
+    """
+    raw = os.environ.get(WORKERS_ENV, "").strip()
+    if raw:
+        try:
+            n = int(raw)
+        except ValueError:
+            n = 0
+        if n < 1:
+            raise ConfigError(
+                f"{WORKERS_ENV}: expected a positive integer (the default number of processes), "
+                f"got {raw!r}; set it to e.g. 2, or unset it to use every core."
+            )
+        return n
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)  # pragma: no cover - macOS, Windows
 
 
 def _worker_init(initializer: Callable[..., None] | None, initargs: tuple) -> None:

@@ -474,5 +474,8 @@ def save_figure(
     for fmt in formats:
         p = out / f"{stem}.{fmt}"
         fig.savefig(p, format=fmt, dpi=dpi)
+        # the first save laid the figure out; the other formats keep that layout (the layout
+        # engine would compute the same positions again: a tenth of the drawing time)
+        fig.set_layout_engine("none")
         paths.append(p)
     return paths

@@ -23,7 +23,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "spec", metavar="SPEC", help="comparison TOML, or a shipped name (paper_uncertainty)"
     )
     p.add_argument("--out", required=True, metavar="DIR", help="result folder (resumed if present)")
-    p.add_argument("--workers", type=int, default=None, help="process-pool size (default: cores)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="process-pool size (default: $TELECRANE_WORKERS, else all cores)",
+    )
     p.add_argument("--serial", action="store_true", help="run in this process, one at a time")
     p.add_argument("--force", action="store_true", help="delete the runs in DIR and start over")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

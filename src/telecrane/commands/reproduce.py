@@ -34,7 +34,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "(without it, a re-run into the same folder resumes: complete runs are reused)",
     )
     p.add_argument(
-        "--workers", type=int, default=None, help="parallel processes (default: all cores)"
+        "--workers",
+        type=int,
+        default=None,
+        help="parallel processes (default: $TELECRANE_WORKERS, else all cores)",
     )
     p.add_argument("--ts", type=float, default=None, help="controller period Ts [s] of every run")
     p.add_argument(

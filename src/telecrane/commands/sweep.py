@@ -1,9 +1,10 @@
 """``telecrane sweep SPEC.toml --out DIR``: a robustness sweep (see :mod:`telecrane.sweep`).
 
 Runs every draw of the specification's uncertain quantities with every controller on a local
-process pool (all cores by default) or, with ``--scheduler ADDRESS``, on a Dask cluster. Every
-finished run is stored at once; re-running the same command resumes where it stopped, and a
-changed specification in an existing ``DIR`` is refused (``--force`` starts over).
+process pool (all cores by default, or ``$TELECRANE_WORKERS``) or, with ``--scheduler ADDRESS``,
+on a Dask cluster. Every finished run is stored at once; re-running the same command resumes
+where it stopped, and a changed specification in an existing ``DIR`` is refused (``--force``
+starts over).
 """
 
 from __future__ import annotations
@@ -38,7 +39,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="run on this Dask scheduler (e.g. tcp://127.0.0.1:8786); needs telecrane[dask]",
     )
     p.add_argument(
-        "--workers", type=int, default=None, help="local process-pool size (default: all cores)"
+        "--workers",
+        type=int,
+        default=None,
+        help="local process-pool size (default: $TELECRANE_WORKERS, else all cores)",
     )
     p.add_argument("--serial", action="store_true", help="run in this process, one run at a time")
     p.add_argument(

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import time
 import traceback
 from collections.abc import Mapping, Sequence
@@ -240,7 +239,9 @@ def reproduce(
     if Ts is None and quick:
         Ts = QUICK_TS
     if workers is None:
-        workers = max(1, os.cpu_count() or 1)
+        from telecrane.execution import default_workers
+
+        workers = default_workers()
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ConfigError(f"reproduce: workers must be an integer >= 1, got {workers!r}")
     plan = build_plan()

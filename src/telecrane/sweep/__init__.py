@@ -178,7 +178,8 @@ def run_sweep(
     executor : {"process", "serial", "dask"}
         Local process pool (default), this process, or Dask (implied by ``scheduler``).
     workers : int, optional
-        Process-pool size; default all cores. Only with ``executor="process"``: given with
+        Process-pool size; default ``$TELECRANE_WORKERS``, else all cores. Only with
+        ``executor="process"``: given with
         ``"serial"`` or a scheduler it is a ConfigError (it would be ignored).
     chunk_size : int, optional
         Runs per submitted task; default the number of controllers (one draw per task).

@@ -364,7 +364,8 @@ def iter_results(
     executor : {"serial", "process", "dask"}
         Where the runs execute; ``scheduler`` given implies ``"dask"``.
     workers : int, optional
-        Process-pool size (default: all cores); only with ``executor="process"`` (an error
+        Process-pool size (default: :func:`telecrane.execution.default_workers`); only with
+        ``executor="process"`` (an error
         otherwise, rather than ignored).
     chunk_size : int
         Runs per submitted task (amortises scheduling; a killed chunk loses at most this many).
@@ -397,11 +398,9 @@ def _iter_process(
     stops, the workers are terminated; their unfinished runs are not stored and are redone on
     resume.
     """
-    import os
+    from telecrane.execution import check_workers, default_workers, run_calls
 
-    from telecrane.execution import check_workers, run_calls
-
-    n = check_workers(workers or os.cpu_count() or 1)
+    n = check_workers(workers or default_workers())
     events = run_calls(
         execute_chunk,
         [(runner, ch) for ch in chunks],
