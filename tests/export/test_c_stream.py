@@ -94,3 +94,22 @@ def test_c_stream_matches_python(wrapped, case):
     f2 = np.ascontiguousarray(np.vstack([f, f[-1:]]))
     mem[:] = 0.0
     assert lib.run(case, ptr(f2), N + 1, ptr(np.empty_like(f2)), ptr(mem)) == 1
+
+
+@pytest.mark.parametrize("case", [i for i, (_, h) in enumerate(CASES) if h == "fast"])
+def test_c_stream_flushes_its_sums_as_python_does(wrapped, case):
+    """Samples near the flush threshold (1e-200): the sums fall below it and are zeroed every
+    FLUSH_EVERY samples in both; a C without that flush would differ by ~1e-5 relative."""
+    lib, streams = wrapped
+    s = streams[case]
+    f = np.zeros((N, C))
+    f[:30] = 1e-195 * np.array([1.0, -2.0, 3.0])
+    f = np.ascontiguousarray(f)
+    ref = s.run(f)
+    out = np.empty_like(f)
+    mem = np.zeros(stream_mem_size(s))
+    assert lib.run(case, ptr(f), N, ptr(out), ptr(mem)) == 0
+    scale = np.max(np.abs(ref))
+    assert scale > 0
+    err = np.max(np.abs(out - ref)) / scale
+    assert err <= 1e-12, f"{CASES[case]}: largest relative difference {err:.3e}"

@@ -256,3 +256,33 @@ def test_requested_tolerance_controls_the_error(tol):
     assert s.soe_error <= tol
     if tol >= 1e-9:
         assert s.n_exp < stream(op, H, 3, n, history="fast", tol=1e-12).n_exp
+
+
+@pytest.mark.parametrize("op", [FractionalIntegral(1.1), CaputoDerivative(0.9)], ids=repr)
+def test_fast_history_sums_are_flushed_before_they_turn_subnormal(op):
+    """A sum no longer fed decays by d_i per sample; below FLUSH_BELOW it is zeroed every
+    FLUSH_EVERY samples, so it never lingers in the subnormal range (x86: ~100x slower).
+
+    The signal: tiny values that enter the sums (above FLUSH_BELOW), then zeros for 6,000
+    samples; the output stays that of the exact history.
+    """
+    from telecrane.fractional.stream import FLUSH_BELOW, FLUSH_EVERY
+
+    n = 6_000
+    f = np.zeros((n, 1))
+    f[:40, 0] = 1e-190 * (1.0 + np.arange(40))
+    s = stream(op, H, 1, n, history="fast")
+    st, out = s.init(), np.empty((n, 1))
+    below = 0
+    for k in range(n):
+        st, out[k] = s.step(st, f[k])
+        sums = np.concatenate([st.U.ravel(), st.V.ravel()])
+        tiny = (sums != 0.0) & (np.abs(sums) < FLUSH_BELOW)
+        below += int(tiny.any())
+        if k % FLUSH_EVERY == FLUSH_EVERY - 1:
+            assert not tiny.any(), f"sample {k}: {tiny.sum()} sums below {FLUSH_BELOW:g}"
+    assert below > 0  # the case does reach the threshold between flushes
+    assert not (np.abs(st.U) < np.finfo(float).tiny)[st.U != 0].any()
+    exact = stream(op, H, 1, n, history="exact").run(f)
+    scale = np.max(np.abs(exact))
+    assert np.max(np.abs(out - exact)) <= 1e-10 * scale + 1e-190

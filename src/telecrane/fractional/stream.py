@@ -79,9 +79,13 @@ KIND_INTEGRAL = 2
 KIND_IDENTITY = 3  # D_RL^0: the identity, exactly
 HISTORY_EXACT = 0
 HISTORY_FAST = 1
-#: Fast history: a sample of magnitude below this enters the exponential sums as zero (it
-#: would otherwise decay through the slow subnormal range; its contribution is < ~1e-190).
+#: Fast history: a sample of magnitude below this enters the exponential sums as zero, and
+#: every :data:`FLUSH_EVERY` samples a sum below it is set to zero (either would otherwise
+#: decay through the slow subnormal range, ~100 cycles per operation on x86; its
+#: contribution to an output is < ~1e-190).
 FLUSH_BELOW = 1e-200
+#: Period [samples] of the flush of the exponential sums (:func:`_flush_sums_nb`).
+FLUSH_EVERY = 64
 
 
 class StreamParams(NamedTuple):
@@ -138,6 +142,58 @@ class StreamState(NamedTuple):
 
 
 @numba.njit(cache=True)
+def _history_nb(params, state, r):  # pragma: no cover - compiled
+    """Fast history: move ``g_{k-L}`` (ring slot ``r``) into the exponential sums U (and V).
+
+    A sample below :data:`FLUSH_BELOW` enters them as zero (see :func:`_flush_sums_nb` for the
+    sums themselves).
+    """
+    buf = state.buf
+    U = state.U
+    V = state.V
+    c_n = params.n_channels
+    lag = params.lag
+    n_exp = params.decay.shape[0]
+    for c in range(c_n):
+        if abs(buf[r, c]) < FLUSH_BELOW:
+            buf[r, c] = 0.0
+    if params.moment == 1:
+        for i in range(n_exp):
+            d = params.decay[i]
+            dl = params.decay_lag[i]
+            for c in range(c_n):
+                gl = buf[r, c]
+                u_old = U[i, c]
+                U[i, c] = d * u_old + dl * gl
+                V[i, c] = d * (V[i, c] + u_old) + lag * dl * gl
+    else:
+        for i in range(n_exp):
+            d = params.decay[i]
+            dl = params.decay_lag[i]
+            for c in range(c_n):
+                U[i, c] = d * U[i, c] + dl * buf[r, c]
+
+
+@numba.njit(cache=True)
+def _flush_sums_nb(U, V):  # pragma: no cover - compiled
+    """Set every exponential sum below :data:`FLUSH_BELOW` to zero (in place).
+
+    A sum that is fed no more decays by ``d_i`` per sample; for the slow exponentials
+    (``d_i = 1 - 2e-5``) that is a third of a million samples through the subnormal range,
+    where x86 arithmetic is ~100 times slower. Run every :data:`FLUSH_EVERY` samples (cheap),
+    a sum is zeroed soon after it crosses the threshold, long before it could reach 1e-308.
+    """
+    for i in range(U.shape[0]):
+        for c in range(U.shape[1]):
+            if abs(U[i, c]) < FLUSH_BELOW:
+                U[i, c] = 0.0
+    for i in range(V.shape[0]):
+        for c in range(V.shape[1]):
+            if abs(V[i, c]) < FLUSH_BELOW:
+                V[i, c] = 0.0
+
+
+@numba.njit(cache=True)
 def stream_step_nb(params, state, f, out):  # pragma: no cover - compiled
     """Take sample ``f`` (c,) into ``state`` (in place) and write the operator's value to ``out``.
 
@@ -187,26 +243,7 @@ def stream_step_nb(params, state, f, out):  # pragma: no cover - compiled
         U = state.U
         V = state.V
         n_exp = params.decay.shape[0]
-        # g_{k-L} sits in the ring slot about to be overwritten: move it into the history
-        # (below FLUSH_BELOW as zero: no subnormal arithmetic in the recurrences)
-        for c in range(c_n):
-            if abs(buf[r, c]) < FLUSH_BELOW:
-                buf[r, c] = 0.0
-        if params.moment == 1:
-            for i in range(n_exp):
-                d = params.decay[i]
-                dl = params.decay_lag[i]
-                for c in range(c_n):
-                    gl = buf[r, c]
-                    u_old = U[i, c]
-                    U[i, c] = d * u_old + dl * gl
-                    V[i, c] = d * (V[i, c] + u_old) + lag * dl * gl
-        else:
-            for i in range(n_exp):
-                d = params.decay[i]
-                dl = params.decay_lag[i]
-                for c in range(c_n):
-                    U[i, c] = d * U[i, c] + dl * buf[r, c]
+        _history_nb(params, state, r)
         for c in range(c_n):
             if k == 0:
                 g = 0.0
@@ -231,6 +268,8 @@ def stream_step_nb(params, state, f, out):  # pragma: no cover - compiled
                 w1 = params.w1[i]
                 for c in range(c_n):
                     out[c] += w1 * V[i, c]
+        if k % FLUSH_EVERY == FLUSH_EVERY - 1:  # after this sample's terms, as in tc_stream.c
+            _flush_sums_nb(U, V)
     e = params.extra[k]
     s = params.scale
     for c in range(c_n):

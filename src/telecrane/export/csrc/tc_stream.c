@@ -13,13 +13,18 @@
  * float32 and the long memory would drift by as much.
  *
  * Subnormal numbers: x86 CPUs take ~100 cycles per operation on them (no flush-to-zero by
- * default).  A sample g below the threshold of TC_FLUSH_IN enters the sums as zero: in double
- * below 1e-200, so that no product of the recurrences reaches the subnormal range (the
- * smallest exp(-sigma L) of telecrane's tables is ~1e-29); such a sample changes no output by
+ * default).  A sample g below the threshold of TC_FLUSH_IN enters the sums as zero, and
+ * every TC_FLUSH_EVERY samples (after that sample's terms) a sum below 1e-200 is set to zero
+ * (flush_sums): as in stream_step_nb, bit for bit; such a sample or sum changes no output by
  * more than ~1e-190.  In the NFOC's I^{2-alpha} the inputs (RBF activations far from the
  * errors times Meq^-1 e) were subnormal at 1,041 samples of the paper run, and with them the
- * sums: 0.4 us per sample.  Float32 also flushes the sums below 1e-30 (their contribution is
- * far below float32 resolution of any output). */
+ * sums: 0.4 us per sample; and a sum fed no more decays by d_i per sample through the whole
+ * subnormal range (d_i = 1 - 2e-5 for the slowest exponentials: a third of a million
+ * samples), which made the explorer's 45 s NFOC run 2-3 times slower at payload +35 % to
+ * +50 %.  Flushing the sums at every sample instead doubled the cost of the NFOC step (1.9 ->
+ * 3.9 us, measured); every 64 samples it is a sixty-fourth of a sweep.  Float32 flushes both
+ * at every sample below 1e-30 (far below float32 resolution of any output). */
+#define TC_FLUSH_EVERY 64
 #ifdef TC_FLOAT
 #define TC_DECAY_TABLE decay_m1
 #define TC_DECAYED(dk, u) ((u) + (dk) * (u))
@@ -187,6 +192,26 @@ static void exact_sum(const tc_stream *op, long k, tc_real *buf, const tc_real *
     }
 }
 
+/* Every sum of U (and V) below 1e-200 set to zero (in double; float32 flushes at every
+ * sample).  The pad channel of an odd count is zero and stays zero. */
+static void flush_sums(const tc_stream *op, long cs, tc_real *U, tc_real *V)
+{
+#ifndef TC_FLOAT
+    const long n = (long)op->n_exp * cs * (V ? 2 : 1); /* V follows U in the state */
+    long j;
+    for (j = 0; j < n; ++j) {
+        if (fabs(U[j]) < 1e-200) {
+            U[j] = 0.0;
+        }
+    }
+#else
+    (void)op;
+    (void)cs;
+    (void)U;
+    (void)V;
+#endif
+}
+
 /* Fast history: the last L terms exactly (a ring of L rows in buf), the older ones in the
  * exponential sums U, V.  g_{k-L} (the ring slot about to be overwritten, kept in gold) moves
  * into the sums and their weighted sum is accumulated in the same sweep over the state.  Every
@@ -225,6 +250,9 @@ static void fast_sum(const tc_stream *op, long k, tc_real *buf, tc_real *U, cons
     }
     for (c = 0; c < cn; ++c) {
         out[c] = acc[c];
+    }
+    if (k % TC_FLUSH_EVERY == TC_FLUSH_EVERY - 1) {
+        flush_sums(op, cs, U, V);
     }
 }
 
