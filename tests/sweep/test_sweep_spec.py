@@ -123,7 +123,7 @@ def test_load_spec_reports_toml_errors_and_missing_files(tmp_path):
     bad.write_text("[sweep\ndraws = 3\n")
     with pytest.raises(ConfigError, match="not valid TOML"):
         load_spec(bad)
-    with pytest.raises(FileNotFoundError, match="shipped examples"):
+    with pytest.raises(ConfigError, match=r"does not exist; .* shipped examples \['paper_robus"):
         load_spec(tmp_path / "absent.toml")
 
 

@@ -47,7 +47,6 @@ import difflib
 import hashlib
 import json
 import re
-import tomllib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -527,32 +526,13 @@ def load_spec(path: str | Path, allow_runner: bool = False) -> SweepSpec:
     not a registered runner (:func:`register_runner`) is refused unless ``allow_runner``: a
     specification file is data, except when it names a runner, which is code.
     """
-    from telecrane.config import read_text_file
+    from telecrane.config.files import read_spec_file
 
-    p = Path(path)
-    if p.is_dir():
-        raise ConfigError(
-            f"sweep specification {str(p)!r} is a folder, not a file; give the path of a "
-            ".toml file (or the name of a shipped example)."
-        )
-    if not p.exists():
-        shipped = Path(__file__).resolve().parent.parent / "scenarios" / "sweeps"
-        cand = shipped / (p.name if p.suffix == ".toml" else f"{p.name}.toml")
-        if cand.exists():
-            p = cand
-        else:
-            avail = sorted(x.stem for x in shipped.glob("*.toml")) if shipped.exists() else []
-            raise FileNotFoundError(
-                f"sweep specification {str(path)!r} not found (shipped examples: {avail})."
-            )
+    data, label, root = read_spec_file(path, "sweeps", "sweep specification", "examples")
     try:
-        data = tomllib.loads(read_text_file(p, "sweep specification"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{p}: not valid TOML: {exc}") from None
-    try:
-        spec = parse_spec(data, root=p.parent)
+        spec = parse_spec(data, root=root)
     except ConfigError as exc:
-        raise ConfigError(f"{p}: {exc}") from None
+        raise ConfigError(f"{label}: {exc}") from None
     if not allow_runner:
-        check_runner_trusted(spec.runner, str(p))
+        check_runner_trusted(spec.runner, label)
     return spec
