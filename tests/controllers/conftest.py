@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import types
 
-import numba
 import numpy as np
 import pytest
 
@@ -60,20 +59,23 @@ def run_numpy(ctrl, model, ref, x0, X, Ts: float = TS, state=None, k0: int = 0):
 
 
 def run_compiled(cc, X, Ts: float = TS, k0: int = 0):
-    """Run a compiled controller over the states X; return (U, INFO)."""
+    """Run a compiled controller over the states X; return (U, INFO).
+
+    Calls ``cc.step_fn`` (the compiled kernel, state mutated in place) once per sample from
+    Python. A compiled driver taking the dispatcher as an argument cannot be cached by numba,
+    so it was compiled afresh for every controller type in every session (about 20 s of this
+    package's tests); the simulator's own compiled loop is checked against the NumPy engine
+    in ``tests/simulate/test_sim_engines.py``.
+    """
     n = X.shape[0]
     U = np.empty((n, 3))
     INFO = np.empty((n, 6))
-    loop_nb(cc.step_fn, cc.params, cc.state, k0, Ts, np.ascontiguousarray(X), U, INFO)
-    return U, INFO
-
-
-@numba.njit  # no cache: numba cannot reliably cache functions taking a dispatcher argument
-def loop_nb(step_fn, params, state, k0, Ts, X, U, INFO):
-    """A minimal compiled driver (not the simulator): feed recorded states to a compiled step."""
-    for i in range(X.shape[0]):
+    X = np.ascontiguousarray(X)
+    step = cc.step_fn
+    for i in range(n):
         k = k0 + i
-        step_fn(params, state, k, k * Ts, X[i], U[i], INFO[i])
+        step(cc.params, cc.state, k, k * Ts, X[i], U[i], INFO[i])
+    return U, INFO
 
 
 def rel_err(a: np.ndarray, b: np.ndarray) -> float:
