@@ -80,3 +80,30 @@ def test_loops_of_another_installed_version_are_not_evicted(fresh, monkeypatch):
     os.utime(old, (year_ago, year_ago))
     assert sim.compiled_loop(smc_step_nb) is not None
     assert other.exists() and not old.exists()
+
+
+def test_a_limited_step_gets_a_module_level_loop_around_its_inner_step(fresh, monkeypatch):
+    # the limited step is a closure numba cannot cache: the generated module writes it out
+    from telecrane.controllers.limits import limited_step_for
+
+    cache = fresh / "cache"
+    monkeypatch.setenv("TELECRANE_CACHE_DIR", str(cache))
+    limited = limited_step_for(smc_step_nb)
+    loop = sim.compiled_loop(limited)
+    assert loop is not None and sim.compiled_loop(limited) is loop
+    (path,) = cache.glob("loop_limited_*.py")
+    text = path.read_text()
+    assert "from telecrane.controllers.smc import smc_step_nb as inner_fn" in text
+    assert "apply_limits_nb(params, state, u_out)" in text
+    plain = sim.compiled_loop(smc_step_nb)  # the unlimited loop is another module
+    assert plain is not None and plain is not loop
+    assert len(list(cache.glob("loop_*.py"))) == 2
+
+    # a limited step around an inner step without a module-level name: the uncached fallback
+    import numba
+
+    @numba.njit
+    def local_step(params, state, k, t, x, u_out, info_out):  # pragma: no cover
+        pass
+
+    assert sim.compiled_loop(limited_step_for(local_step)) is None

@@ -169,3 +169,24 @@ def test_actuator_limits_apply_in_both_engines():
     assert np.all(rate <= np.array(lim.du_max) * (1 + 1e-9)), rate
     free = simulate(dataclasses.replace(scn, limits=None))
     assert np.max(np.abs(free.u[:, 0])) > 10 * lim.u_max[0]  # the limit was active
+
+
+def test_the_cached_limited_loop_equals_the_uncached_fallback_bit_for_bit(monkeypatch):
+    """With actuator limits the engine runs the loop cache's module-level limited step; the
+    uncached fallback around the closure (no cache folder) gives the same run, bit for bit."""
+    from telecrane.controllers import ActuatorLimits
+    from telecrane.simulation import compiled, loop_cache
+
+    lim = ActuatorLimits(u_max=(6e4, 4e5, 4e4), du_max=(1e7, 1e8, 1e7))
+    scn = paper_scenario("smc", disturbance="wind+faults", t_end=3.0, limits=lim)
+    cached = simulate(scn)
+    calls = []
+    real = loop_cache.compiled_loop
+    monkeypatch.setattr(compiled, "compiled_loop", lambda fn: calls.append(fn) or real(fn))
+    assert np.array_equal(simulate(scn).u, cached.u) and calls
+    assert getattr(calls[0], loop_cache.LIMITED_INNER, None) is not None
+    monkeypatch.setattr(compiled, "compiled_loop", lambda fn: None)  # as without a cache
+    fallback = simulate(scn)
+    assert cached.ok and fallback.ok
+    assert np.array_equal(cached.x, fallback.x) and np.array_equal(cached.u, fallback.u)
+    assert np.max(np.abs(cached.u[:, 0])) >= 0.999 * lim.u_max[0]  # the limit was active

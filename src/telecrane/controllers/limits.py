@@ -217,7 +217,9 @@ def limited_step_for(inner_fn: Any) -> Any:
 
     The inner step is a compile-time constant of a closure (a direct call numba can inline);
     passing it as a tuple field instead measured about twice the cost per sample. Closures are
-    not cached on disk by numba, so this costs one compilation per process and inner step.
+    not cached on disk by numba, so this costs one compilation per process and inner step
+    where it is called from Python; the simulator's loop uses a cached module-level twin
+    (:func:`telecrane.simulation.loop_cache.compiled_loop`).
     """
     fn = _LIMITED_STEPS.get(inner_fn)
     if fn is None:
@@ -227,5 +229,8 @@ def limited_step_for(inner_fn: Any) -> Any:
             inner_fn(params.inner_params, state.inner, k, t, x, u_out, info_out)
             apply_limits_nb(params, state, u_out)
 
+        # the simulator's loop cache writes this step at module level (cached on disk) when
+        # the inner step has a module-level name (telecrane.simulation.loop_cache)
+        limited_step_nb.telecrane_limited_inner = inner_fn
         fn = _LIMITED_STEPS[inner_fn] = limited_step_nb
     return fn
