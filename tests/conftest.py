@@ -24,6 +24,8 @@ from pathlib import Path
 
 import pytest
 
+from telecrane.execution import WORKERS_ENV, available_cores
+
 try:  # POSIX: pytest-xdist workers share one reproduction under a file lock
     import fcntl
 except ImportError:  # pragma: no cover - Windows: each worker runs its own
@@ -32,9 +34,9 @@ except ImportError:  # pragma: no cover - Windows: each worker runs its own
 
 def pytest_configure(config: pytest.Config) -> None:
     workerinput = getattr(config, "workerinput", None)  # set in a pytest-xdist worker
-    if workerinput is not None and "TELECRANE_WORKERS" not in os.environ:
-        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1
-        os.environ["TELECRANE_WORKERS"] = str(max(1, cores // int(workerinput["workercount"])))
+    if workerinput is not None and WORKERS_ENV not in os.environ:
+        cores = available_cores()
+        os.environ[WORKERS_ENV] = str(max(1, cores // int(workerinput["workercount"])))
 
 
 @contextlib.contextmanager

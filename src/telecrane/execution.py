@@ -32,6 +32,7 @@ __all__ = [
     "WORKERS_ENV",
     "Event",
     "Mapper",
+    "available_cores",
     "check_workers",
     "default_workers",
     "map_calls",
@@ -60,8 +61,7 @@ def default_workers() -> int:
     """The number of processes a job uses when none is asked for.
 
     ``$TELECRANE_WORKERS`` when set (a cap on a shared machine, or ``1`` where the caller
-    runs several jobs at once, e.g. a parallel test session), else the cores this process may
-    run on (``os.sched_getaffinity`` where the platform has it, else ``os.cpu_count``).
+    runs several jobs at once, e.g. a parallel test session), else :func:`available_cores`.
     A value that is not a positive integer is a ConfigError saying so.
     """
     raw = os.environ.get(WORKERS_ENV, "").strip()
@@ -76,6 +76,11 @@ def default_workers() -> int:
                 f"got {raw!r}; set it to e.g. 2, or unset it to use every core."
             )
         return n
+    return available_cores()
+
+
+def available_cores() -> int:
+    """The cores this process may run on (``os.sched_getaffinity``, else ``os.cpu_count``)."""
     if hasattr(os, "sched_getaffinity"):
         return max(1, len(os.sched_getaffinity(0)))
     return max(1, os.cpu_count() or 1)  # pragma: no cover - macOS, Windows

@@ -77,6 +77,18 @@ def wrapped(tmp_path_factory):
     return lib, streams
 
 
+def _assert_c_equals_python(lib, case, s, f):
+    """The C stream over ``f`` from a zero state equals ``Stream.run`` to 1e-12 relative."""
+    ref = s.run(f)
+    out = np.empty_like(f)
+    mem = np.zeros(stream_mem_size(s))
+    assert lib.run(case, ptr(f), f.shape[0], ptr(out), ptr(mem)) == 0
+    scale = np.max(np.abs(ref))
+    assert scale > 0
+    err = np.max(np.abs(out - ref)) / scale
+    assert err <= 1e-12, f"{CASES[case]}: largest relative difference {err:.3e}"
+
+
 @pytest.mark.parametrize("case", range(len(CASES)), ids=[f"{o!r}-{h}" for o, h in CASES])
 def test_c_stream_matches_python(wrapped, case):
     lib, streams = wrapped
@@ -84,15 +96,10 @@ def test_c_stream_matches_python(wrapped, case):
     assert lib.mem_size(case) == stream_mem_size(s)
     t = np.arange(N) * 1e-3
     f = np.ascontiguousarray(np.stack([np.sin(7 * t) + 0.3, np.exp(-t) * t, 2.0 - t**2], axis=1))
-    ref = s.run(f)
-    out = np.empty_like(f)
-    mem = np.zeros(stream_mem_size(s))
-    assert lib.run(case, ptr(f), N, ptr(out), ptr(mem)) == 0
-    err = np.max(np.abs(out - ref)) / np.max(np.abs(ref))
-    assert err <= 1e-12, f"{CASES[case]}: largest relative difference {err:.3e}"
+    _assert_c_equals_python(lib, case, s, f)
     # one sample more than n_max is refused
     f2 = np.ascontiguousarray(np.vstack([f, f[-1:]]))
-    mem[:] = 0.0
+    mem = np.zeros(stream_mem_size(s))
     assert lib.run(case, ptr(f2), N + 1, ptr(np.empty_like(f2)), ptr(mem)) == 1
 
 
@@ -104,12 +111,4 @@ def test_c_stream_flushes_its_sums_as_python_does(wrapped, case):
     s = streams[case]
     f = np.zeros((N, C))
     f[:30] = 1e-195 * np.array([1.0, -2.0, 3.0])
-    f = np.ascontiguousarray(f)
-    ref = s.run(f)
-    out = np.empty_like(f)
-    mem = np.zeros(stream_mem_size(s))
-    assert lib.run(case, ptr(f), N, ptr(out), ptr(mem)) == 0
-    scale = np.max(np.abs(ref))
-    assert scale > 0
-    err = np.max(np.abs(out - ref)) / scale
-    assert err <= 1e-12, f"{CASES[case]}: largest relative difference {err:.3e}"
+    _assert_c_equals_python(lib, case, s, np.ascontiguousarray(f))
