@@ -238,12 +238,9 @@ def reproduce(
         raise ConfigError(f"reproduce: engine must be 'compiled' or 'numpy', got {engine!r}")
     if Ts is None and quick:
         Ts = QUICK_TS
-    if workers is None:
-        from telecrane.execution import default_workers
+    from telecrane.execution import check_workers, default_workers
 
-        workers = default_workers()
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ConfigError(f"reproduce: workers must be an integer >= 1, got {workers!r}")
+    workers = default_workers() if workers is None else check_workers(workers)
     plan = build_plan()
     valid_groups = sorted({s.group for s in plan})
     if groups is not None:
